@@ -1,0 +1,146 @@
+//! Particles from a case: water blocks on the lattice, the tank as wall + dummy layers, solid
+//! blocks with a wall layer on every face and dummies inside (method.md section 2).
+
+use super::schema::Case;
+use crate::particles::{Kind, Particles};
+use std::collections::HashSet;
+
+/// What the builder made.
+#[derive(Debug, Clone)]
+pub struct Built<const D: usize> {
+    pub particles: Particles<D>,
+    /// Body names; a solid particle's `body` indexes this list. Body 0 is the tank.
+    pub bodies: Vec<String>,
+}
+
+/// Visit every integer point of the box lo..hi (hi exclusive).
+fn for_each_point<const D: usize>(lo: [i64; D], hi: [i64; D], mut f: impl FnMut([i64; D])) {
+    if (0..D).any(|k| hi[k] <= lo[k]) {
+        return;
+    }
+    let mut idx = lo;
+    loop {
+        f(idx);
+        let mut k = 0;
+        loop {
+            idx[k] += 1;
+            if idx[k] < hi[k] {
+                break;
+            }
+            idx[k] = lo[k];
+            k += 1;
+            if k == D {
+                return;
+            }
+        }
+    }
+}
+
+fn cell_range<const D: usize>(min: &[f64], max: &[f64], l0: f64) -> ([i64; D], [i64; D]) {
+    let mut lo = [0i64; D];
+    let mut hi = [0i64; D];
+    for k in 0..D {
+        lo[k] = (min[k] / l0).round() as i64;
+        hi[k] = (max[k] / l0).round() as i64;
+    }
+    (lo, hi)
+}
+
+fn position<const D: usize>(idx: [i64; D], l0: f64) -> [f64; D] {
+    let mut p = [0.0; D];
+    for k in 0..D {
+        p[k] = (idx[k] as f64 + 0.5) * l0;
+    }
+    p
+}
+
+/// Build the particles of a validated case (the case's `dim` must equal D).
+pub fn build<const D: usize>(case: &Case) -> Built<D> {
+    assert_eq!(case.dim as usize, D, "case dimension and solver dimension differ");
+    let l0 = case.l0;
+    let mut p = Particles::<D>::default();
+    let mut bodies = vec!["tank".to_string()];
+
+    // solid blocks first, so water can avoid them
+    let mut solid_cells: HashSet<[i64; D]> = HashSet::new();
+    for (b, block) in case.solid.iter().enumerate() {
+        let body = (b + 1) as i32;
+        bodies.push(block.name.clone());
+        let (lo, hi) = cell_range::<D>(&block.min, &block.max, l0);
+        for_each_point(lo, hi, |idx| {
+            let mut normal = [0.0; D];
+            let mut on_face = false;
+            for k in 0..D {
+                if idx[k] == lo[k] {
+                    normal[k] += 1.0;
+                    on_face = true;
+                }
+                if idx[k] == hi[k] - 1 {
+                    normal[k] -= 1.0;
+                    on_face = true;
+                }
+            }
+            solid_cells.insert(idx);
+            let kind = if on_face { Kind::Wall } else { Kind::Dummy };
+            let normal = if on_face { normal } else { [0.0; D] };
+            p.push(position(idx, l0), kind, body, normal);
+        });
+    }
+
+    // water
+    let mut water_cells: HashSet<[i64; D]> = HashSet::new();
+    for block in &case.water {
+        let (lo, hi) = cell_range::<D>(&block.min, &block.max, l0);
+        for_each_point(lo, hi, |idx| {
+            if !solid_cells.contains(&idx) && water_cells.insert(idx) {
+                p.push(position(idx, l0), Kind::Fluid, -1, [0.0; D]);
+            }
+        });
+    }
+
+    // the tank: an open box of `layers` solid layers around the inner region
+    let layers = case.wall_layers() as i64;
+    let mut n = [0i64; D];
+    n[0] = (case.tank.length / l0).round() as i64;
+    if D == 3 {
+        n[1] = (case.tank.width / l0).round() as i64;
+    }
+    n[D - 1] = (case.tank.height / l0).round() as i64;
+    let mut lo = [-layers; D];
+    let mut hi = [0i64; D];
+    for k in 0..D {
+        hi[k] = n[k] + layers;
+    }
+    hi[D - 1] = n[D - 1]; // open at the top
+    lo[D - 1] = -layers;
+    for_each_point(lo, hi, |idx| {
+        let mut depth = [0i64; D];
+        for k in 0..D {
+            if idx[k] < 0 {
+                depth[k] = -idx[k];
+            } else if idx[k] >= n[k] && k != D - 1 {
+                depth[k] = idx[k] - n[k] + 1;
+            }
+        }
+        let dmax = *depth.iter().max().unwrap();
+        if dmax == 0 {
+            return;
+        }
+        let (kind, normal) = if dmax == 1 {
+            let mut normal = [0.0; D];
+            for k in 0..D {
+                if depth[k] == 1 {
+                    normal[k] = if idx[k] < 0 { -1.0 } else { 1.0 };
+                }
+            }
+            (Kind::Wall, normal)
+        } else {
+            (Kind::Dummy, [0.0; D])
+        };
+        p.push(position(idx, l0), kind, 0, normal);
+    });
+    Built {
+        particles: p,
+        bodies,
+    }
+}

@@ -1,0 +1,149 @@
+//! The case file schema (serde): every key is named here, unknown keys are rejected.
+
+use crate::method::{MethodParams, Scheme};
+use serde::{Deserialize, Serialize};
+
+/// A complete case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// Case name (the run folder is named after it).
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// 2 (x-z plane) or 3.
+    pub dim: u8,
+    /// Particle spacing (m).
+    pub l0: f64,
+    /// Simulated time (s).
+    pub end_time: f64,
+    /// Named method configuration that supplies the defaults of `[method]`.
+    #[serde(default)]
+    pub scheme: Scheme,
+    #[serde(default)]
+    pub fluid: FluidProps,
+    pub tank: Tank,
+    /// Rectangular blocks of water at rest.
+    #[serde(default)]
+    pub water: Vec<Block>,
+    /// Solid blocks (a plate, an obstacle): wall particles on every face, dummies inside.
+    #[serde(default)]
+    pub solid: Vec<SolidBlock>,
+    #[serde(default)]
+    pub method: MethodParams,
+    #[serde(default)]
+    pub output: OutputParams,
+    #[serde(default)]
+    pub probes: Probes,
+}
+
+/// Physical properties (water by default).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FluidProps {
+    /// kg/m3
+    pub density: f64,
+    /// Kinematic viscosity (m2/s).
+    pub viscosity: f64,
+    /// Gravity (m/s2), pointing down (-z).
+    pub gravity: f64,
+}
+
+impl Default for FluidProps {
+    fn default() -> Self {
+        Self {
+            density: 1000.0,
+            viscosity: 1.0e-6,
+            gravity: 9.81,
+        }
+    }
+}
+
+/// A tank open at the top; its inner faces are x = 0, x = length, z = 0 (and y = 0, y = width).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tank {
+    /// Inner length along x (m).
+    pub length: f64,
+    /// Inner height of the walls (m).
+    pub height: f64,
+    /// Inner width along y (m), 3D only.
+    #[serde(default)]
+    pub width: f64,
+    /// Solid layers (1 wall + dummies); 0 means enough for the number-density radius.
+    #[serde(default)]
+    pub wall_layers: u32,
+}
+
+/// An axis-aligned box; coordinates (x, z) in 2D, (x, y, z) in 3D.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Block {
+    pub min: Vec<f64>,
+    pub max: Vec<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolidBlock {
+    pub name: String,
+    pub min: Vec<f64>,
+    pub max: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputParams {
+    /// Interval of particle snapshots (s); 0 writes none.
+    pub interval: f64,
+    /// Interval of probe samples (s).
+    pub probe_interval: f64,
+}
+
+impl Default for OutputParams {
+    fn default() -> Self {
+        Self {
+            interval: 0.05,
+            probe_interval: 0.005,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Probes {
+    pub pressure: Vec<PressureProbe>,
+    /// Dam-break surge front and residual column height.
+    pub front: bool,
+}
+
+/// Mean pressure of the fluid and wall particles within a radius of a point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PressureProbe {
+    pub name: String,
+    pub position: Vec<f64>,
+    /// Radius (m); 0 means 2 l0.
+    #[serde(default)]
+    pub radius: f64,
+}
+
+impl Case {
+    /// Deepest still water: the highest top of the water blocks.
+    pub fn depth(&self) -> f64 {
+        let d = self.dim as usize;
+        self.water
+            .iter()
+            .map(|b| b.max.get(d.saturating_sub(1)).copied().unwrap_or(0.0))
+            .fold(0.0, f64::max)
+    }
+
+    /// Number of solid layers of the tank walls.
+    pub fn wall_layers(&self) -> u32 {
+        if self.tank.wall_layers > 0 {
+            self.tank.wall_layers
+        } else {
+            self.method.re_number_density.floor().max(1.0) as u32 + 1
+        }
+    }
+}

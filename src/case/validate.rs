@@ -1,0 +1,149 @@
+//! Semantic checks of a case, each failure naming the key and what was expected.
+
+use super::schema::Case;
+use crate::error::CaseError;
+
+/// Check a parsed case; `source` names the file or preset in messages.
+pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
+    let fail = |key: &str, message: String| {
+        Err(CaseError::Invalid {
+            file: source.to_string(),
+            key: key.to_string(),
+            message,
+        })
+    };
+    let positive = |key: &str, v: f64| -> Result<(), CaseError> {
+        if !(v.is_finite() && v > 0.0) {
+            return fail(key, format!("expected a positive number, found {v}"));
+        }
+        Ok(())
+    };
+    if case.dim != 2 && case.dim != 3 {
+        return fail("dim", format!("expected 2 or 3, found {}", case.dim));
+    }
+    let d = case.dim as usize;
+    positive("l0", case.l0)?;
+    positive("end_time", case.end_time)?;
+    positive("fluid.density", case.fluid.density)?;
+    if !(case.fluid.viscosity >= 0.0 && case.fluid.viscosity.is_finite()) {
+        return fail("fluid.viscosity", "expected a number >= 0".into());
+    }
+    if !(case.fluid.gravity >= 0.0 && case.fluid.gravity.is_finite()) {
+        return fail("fluid.gravity", "expected a number >= 0".into());
+    }
+    positive("tank.length", case.tank.length)?;
+    positive("tank.height", case.tank.height)?;
+    if d == 3 {
+        positive("tank.width", case.tank.width)?;
+    }
+    let size: Vec<f64> = if d == 2 {
+        vec![case.tank.length, case.tank.height]
+    } else {
+        vec![case.tank.length, case.tank.width, case.tank.height]
+    };
+    let axes = if d == 2 { "(x, z)" } else { "(x, y, z)" };
+    let l0 = case.l0;
+    let check_box = |key: &str, min: &[f64], max: &[f64], inside: bool| -> Result<(), CaseError> {
+        if min.len() != d || max.len() != d {
+            return fail(
+                key,
+                format!("expected min and max with {d} coordinates {axes}, found {} and {}", min.len(), max.len()),
+            );
+        }
+        for k in 0..d {
+            if !(min[k].is_finite() && max[k].is_finite()) {
+                return fail(key, "coordinates must be finite numbers".into());
+            }
+            if max[k] <= min[k] {
+                return fail(
+                    key,
+                    format!("max must exceed min in every coordinate (coordinate {k}: {} <= {})", max[k], min[k]),
+                );
+            }
+            let across = (max[k] - min[k]) / l0;
+            if across < 4.0 - 1e-9 {
+                return fail(
+                    key,
+                    format!(
+                        "l0 = {l0} leaves {:.1} particles across coordinate {k} of this block; at least 4 are needed (decrease l0 or enlarge the block)",
+                        across
+                    ),
+                );
+            }
+            if inside && (min[k] < -1e-9 * size[k] || max[k] > size[k] * (1.0 + 1e-9)) {
+                return fail(
+                    key,
+                    format!(
+                        "the block [{}, {}] in coordinate {k} lies outside the tank [0, {}]",
+                        min[k], max[k], size[k]
+                    ),
+                );
+            }
+        }
+        Ok(())
+    };
+    if case.water.is_empty() {
+        return fail("water", "expected at least one [[water]] block".into());
+    }
+    for (n, b) in case.water.iter().enumerate() {
+        check_box(&format!("water.{n}"), &b.min, &b.max, true)?;
+    }
+    for (n, b) in case.solid.iter().enumerate() {
+        check_box(&format!("solid.{n}"), &b.min, &b.max, true)?;
+        if b.name.trim().is_empty() {
+            return fail(&format!("solid.{n}.name"), "expected a non-empty name".into());
+        }
+    }
+    let m = &case.method;
+    if !(m.re_number_density >= 1.5 && m.re_number_density <= 5.0) {
+        return fail("method.re_number_density", "expected a radius between 1.5 and 5 (in l0)".into());
+    }
+    for (key, v) in [("method.re_laplacian_2d", m.re_laplacian_2d), ("method.re_laplacian_3d", m.re_laplacian_3d)] {
+        if !(1.5..=6.0).contains(&v) {
+            return fail(key, "expected a radius between 1.5 and 6 (in l0)".into());
+        }
+    }
+    if !(0.0..=1.0).contains(&m.gamma) {
+        return fail("method.gamma", format!("expected a weight in [0, 1], found {}", m.gamma));
+    }
+    if !(m.compressibility >= 0.0 && m.compressibility.is_finite()) {
+        return fail("method.compressibility", "expected a number >= 0".into());
+    }
+    if !(m.surface.beta > 0.0 && m.surface.beta <= 1.0) {
+        return fail("method.surface.beta", "expected a value in (0, 1]".into());
+    }
+    if !(m.courant > 0.0 && m.courant <= 1.0) {
+        return fail("method.courant", "expected a value in (0, 1]".into());
+    }
+    if !(m.dt_max >= 0.0 && m.dt_max.is_finite()) {
+        return fail("method.dt_max", "expected a number >= 0 (0: automatic)".into());
+    }
+    if !(m.solver.tolerance > 0.0 && m.solver.tolerance < 1.0) {
+        return fail("method.solver.tolerance", "expected a value in (0, 1)".into());
+    }
+    if m.solver.max_iterations == 0 {
+        return fail("method.solver.max_iterations", "expected at least 1".into());
+    }
+    if !(m.shifting.coefficient >= 0.0 && m.shifting.max_shift >= 0.0) {
+        return fail("method.shifting", "expected coefficient and max_shift >= 0".into());
+    }
+    if !(case.output.interval >= 0.0 && case.output.interval.is_finite()) {
+        return fail("output.interval", "expected a number >= 0 (0: no snapshots)".into());
+    }
+    positive("output.probe_interval", case.output.probe_interval)?;
+    for (n, pr) in case.probes.pressure.iter().enumerate() {
+        let key = format!("probes.pressure.{n}.position");
+        if pr.position.len() != d {
+            return fail(&key, format!("expected {d} coordinates {axes}"));
+        }
+        for k in 0..d {
+            if !(pr.position[k] >= 0.0 && pr.position[k] <= size[k]) {
+                return fail(&key, format!("coordinate {k} = {} lies outside the tank [0, {}]", pr.position[k], size[k]));
+            }
+        }
+        if !(pr.radius >= 0.0) {
+            return fail(&format!("probes.pressure.{n}.radius"), "expected a number >= 0".into());
+        }
+    }
+    Ok(())
+}

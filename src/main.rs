@@ -1,0 +1,175 @@
+//! `mps`: the command line (interface.md): run a case, list and show presets.
+
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use mps::case::{self, PRESETS};
+use mps::run::{Progress, RunOptions, run_case};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(name = "mps", version, about = "Moving Particle Semi-implicit solver for free-surface flows (2D and 3D)")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a preset or a case file into a run folder.
+    Run {
+        /// A preset name (see `mps presets`) or a case file (.toml).
+        case: String,
+        /// Run folder (default: runs/<case name>-<timestamp>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a key of the case by its dotted path, e.g. --set l0=0.004.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Overwrite a non-empty run folder.
+        #[arg(long)]
+        force: bool,
+    },
+    /// List the built-in cases.
+    Presets,
+    /// Print a preset as a complete case file (all defaults written out).
+    Show {
+        preset: String,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+}
+
+/// Load a preset or file, apply overrides, resolve and validate.
+fn load(spec: &str, sets: &[String]) -> Result<mps::case::Case, mps::CaseError> {
+    let path = Path::new(spec);
+    let is_file = spec.ends_with(".toml") || path.exists();
+    let (mut table, source) = if is_file {
+        (case::load_file(path)?, spec.to_string())
+    } else {
+        (case::load_preset(spec)?, format!("preset {spec}"))
+    };
+    for s in sets {
+        case::apply_set(&mut table, s)?;
+    }
+    case::resolve(table, &source)
+}
+
+fn timestamp() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0);
+    let (days, rem) = (secs / 86400, secs % 86400);
+    // civil date from days since 1970-01-01 (Howard Hinnant's algorithm)
+    let z = days as i64 + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!("{y:04}{m:02}{d:02}-{:02}{:02}{:02}", rem / 3600, rem % 3600 / 60, rem % 60)
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
+        .with_target(false)
+        .init();
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Presets => {
+            for (name, desc) in PRESETS {
+                println!("{name:<22} {desc}");
+            }
+            ExitCode::SUCCESS
+        }
+        Command::Show { preset, set } => match load(&preset, &set) {
+            Ok(c) => {
+                print!("{}", toml::to_string(&c).expect("a case serialises"));
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
+        Command::Run {
+            case,
+            out,
+            set,
+            threads,
+            force,
+        } => {
+            let c = match load(&case, &set) {
+                Ok(c) => c,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(2);
+                }
+            };
+            let out = out.unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-{}", c.name, timestamp())));
+            let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let opts = RunOptions {
+                out_dir: out.clone(),
+                threads,
+                force,
+            };
+            let bar = std::io::stderr().is_terminal().then(|| {
+                let b = ProgressBar::new(1000);
+                b.set_style(
+                    ProgressStyle::with_template("{bar:40} t = {msg} [{elapsed_precise} < {eta_precise}]")
+                        .expect("valid template"),
+                );
+                b
+            });
+            let mut last_log = Instant::now();
+            let mut on_progress = |p: &Progress| {
+                let sps = p.steps as f64 / p.wall_s.max(1e-9);
+                let msg = format!(
+                    "{:.4} / {} s, step {}, {:.0} steps/s, |V|max {:.3} m/s, PPE iter {:.0}",
+                    p.time, p.end_time, p.steps, sps, p.max_speed, p.ppe_iterations
+                );
+                if let Some(b) = &bar {
+                    b.set_position((1000.0 * p.time / p.end_time) as u64);
+                    b.set_message(msg);
+                } else if last_log.elapsed().as_secs_f64() > 5.0 || p.time >= p.end_time {
+                    tracing::info!("{msg}");
+                    last_log = Instant::now();
+                }
+            };
+            tracing::info!("running {} ({}D, l0 = {} m) into {}", c.name, c.dim, c.l0, out.display());
+            let result = run_case(&c, &opts, &mut on_progress);
+            if let Some(b) = &bar {
+                b.finish_and_clear();
+            }
+            match result {
+                Ok(s) => {
+                    println!(
+                        "completed {}: {} particles, {} steps, {:.1} s wall, PPE iterations mean {:.1} max {}; output in {}",
+                        s.case,
+                        s.particles.total,
+                        s.steps,
+                        s.wall_time_s,
+                        s.ppe_iterations_mean,
+                        s.ppe_iterations_max,
+                        out.display()
+                    );
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,256 @@
+//! Every choice of the method (method.md sections 3-6 and 10) as a setting, with named schemes.
+
+use crate::kernel::KernelKind;
+use serde::{Deserialize, Serialize};
+
+/// Form of the pressure gradient (Eq. 4 and its alternatives).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GradientKind {
+    /// The paper's (P_j + P_i) form: pairwise momentum conserving.
+    Symmetric,
+    /// Koshizuka's (P_j - P_min) form.
+    Koshizuka,
+    /// Corrective matrix (Khayyer & Gotoh 2011): exact for linear fields on any support.
+    Corrected,
+}
+
+/// Reference pressure subtracted in the difference forms of the gradient.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GradientReference {
+    /// P_j - P_i: consistent; no built-in repulsion.
+    Own,
+    /// P_j - min(P) over the support: repulsive, stabilising, first-order inconsistent.
+    Minimum,
+}
+
+/// Free-surface detection (Eq. 10-11).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SurfaceParams {
+    /// Surface if n* < beta n0.
+    pub beta: f64,
+    /// Also test |F| > alpha |F|0 (Eq. 11).
+    pub f_test: bool,
+    /// alpha of the |F| test, relative to |F|0 of a flat surface.
+    pub alpha: f64,
+}
+
+impl Default for SurfaceParams {
+    fn default() -> Self {
+        Self {
+            beta: 0.97,
+            f_test: false,
+            alpha: 0.9,
+        }
+    }
+}
+
+/// Collision model (method.md section 5, step 3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CollisionParams {
+    pub enabled: bool,
+    /// Distance below which approaching particles collide, in l0.
+    pub distance: f64,
+    /// Restitution of the normal relative velocity.
+    pub restitution: f64,
+}
+
+impl Default for CollisionParams {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            distance: 0.5,
+            restitution: 0.2,
+        }
+    }
+}
+
+/// Particle shifting (Lind et al. 2012 form, free-surface aware).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ShiftingParams {
+    pub enabled: bool,
+    /// Dimensionless strength: shift = -coefficient * l0^2 * grad C each step.
+    pub coefficient: f64,
+    /// Largest shift in one step, in l0.
+    pub max_shift: f64,
+}
+
+impl Default for ShiftingParams {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            coefficient: 0.01,
+            max_shift: 0.05,
+        }
+    }
+}
+
+/// Linear solver of the pressure equation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolverKind {
+    /// Jacobi-preconditioned conjugate gradient.
+    CgJacobi,
+    /// Sparse Cholesky (faer): exact, for tests and small cases.
+    Direct,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverParams {
+    pub kind: SolverKind,
+    /// Relative residual |b - Ax| / |b|.
+    pub tolerance: f64,
+    pub max_iterations: usize,
+}
+
+impl Default for SolverParams {
+    fn default() -> Self {
+        Self {
+            kind: SolverKind::CgJacobi,
+            tolerance: 1e-8,
+            max_iterations: 5000,
+        }
+    }
+}
+
+/// How wall particles get their pressure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallPressure {
+    /// Wall particles are unknowns of the pressure equation (Eq. 9), the paper's; dummies
+    /// take no part.
+    Solved,
+    /// Every solid particle within the Laplacian radius of fluid carries the pressure of the
+    /// fluid extrapolated by the wall condition dP/dn = (rho/dt) (V* - V_wall).n (hydrostatic
+    /// at rest), as a symmetric row of the same matrix; the divergence source then sums over
+    /// fluid only. Makes a still tank an exact discrete equilibrium near walls and corners.
+    Extrapolated,
+}
+
+/// All method settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MethodParams {
+    pub kernel: KernelKind,
+    /// Radius of number density, gradient, divergence and surface vector, in l0.
+    pub re_number_density: f64,
+    /// Radius of the Laplacian in 2D, in l0.
+    pub re_laplacian_2d: f64,
+    /// Radius of the Laplacian in 3D, in l0.
+    pub re_laplacian_3d: f64,
+    pub gradient: GradientKind,
+    pub gradient_reference: GradientReference,
+    pub surface: SurfaceParams,
+    /// Weight of the number-density term in the mixed source (Eq. 9).
+    pub gamma: f64,
+    /// Quasi-compressibility kappa (1/Pa); 0 turns it off.
+    pub compressibility: f64,
+    /// Set negative pressure to zero after the solve.
+    pub clamp_negative_pressure: bool,
+    pub collision: CollisionParams,
+    pub shifting: ShiftingParams,
+    /// Courant number C of dt = C l0 / max|V|.
+    pub courant: f64,
+    /// Largest time step (s); 0 means C l0 / sqrt(g d) with d the deepest still water.
+    pub dt_max: f64,
+    pub wall_pressure: WallPressure,
+    pub solver: SolverParams,
+}
+
+impl Default for MethodParams {
+    fn default() -> Self {
+        Self {
+            kernel: KernelKind::Modified,
+            re_number_density: 2.1,
+            re_laplacian_2d: 4.0,
+            re_laplacian_3d: 2.1,
+            gradient: GradientKind::Corrected,
+            gradient_reference: GradientReference::Own,
+            surface: SurfaceParams::default(),
+            gamma: 0.01,
+            compressibility: 0.0,
+            clamp_negative_pressure: true,
+            collision: CollisionParams::default(),
+            shifting: ShiftingParams::default(),
+            courant: 0.2,
+            dt_max: 0.0,
+            wall_pressure: WallPressure::Extrapolated,
+            solver: SolverParams::default(),
+        }
+    }
+}
+
+/// A named configuration of the method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Scheme {
+    /// The project's default: the combination that passed the still tank and dam break best.
+    #[default]
+    Default,
+    /// Exactly the paper's choices (found unstable: method.md section 10).
+    Paper,
+    /// Koshizuka's textbook code's configuration.
+    Textbook,
+}
+
+impl Scheme {
+    pub const ALL: [Scheme; 3] = [Scheme::Default, Scheme::Paper, Scheme::Textbook];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Scheme::Default => "default",
+            Scheme::Paper => "paper",
+            Scheme::Textbook => "textbook",
+        }
+    }
+
+    pub fn params(self) -> MethodParams {
+        let base = MethodParams::default();
+        match self {
+            Scheme::Default => base,
+            Scheme::Paper => MethodParams {
+                gradient: GradientKind::Symmetric,
+                gradient_reference: GradientReference::Own,
+                surface: SurfaceParams {
+                    beta: 0.8,
+                    f_test: true,
+                    alpha: 0.9,
+                },
+                gamma: 0.01,
+                compressibility: 0.0,
+                shifting: ShiftingParams {
+                    enabled: false,
+                    ..ShiftingParams::default()
+                },
+                wall_pressure: WallPressure::Solved,
+                ..base
+            },
+            Scheme::Textbook => MethodParams {
+                kernel: KernelKind::Standard,
+                re_number_density: 2.1,
+                re_laplacian_2d: 3.1,
+                re_laplacian_3d: 3.1,
+                gradient: GradientKind::Koshizuka,
+                gradient_reference: GradientReference::Minimum,
+                surface: SurfaceParams {
+                    beta: 0.97,
+                    f_test: false,
+                    alpha: 0.9,
+                },
+                gamma: 1.0,
+                compressibility: 0.45e-9,
+                shifting: ShiftingParams {
+                    enabled: false,
+                    ..ShiftingParams::default()
+                },
+                wall_pressure: WallPressure::Solved,
+                ..base
+            },
+        }
+    }
+}

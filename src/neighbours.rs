@@ -1,0 +1,290 @@
+//! Exact cell-list neighbour search: every pair closer than the search radius, in flat CSR arrays.
+//!
+//! Cells are at least the search radius wide, so the 3^D cells around a particle's own cell hold
+//! all its neighbours. Coordinates outside the grid are clamped to the border cells; clamping
+//! never separates two points by more than one cell, so the search stays exact for stray
+//! particles too.
+
+use crate::dim::Vector;
+use crate::rows::RowBuilder;
+use rayon::prelude::*;
+
+/// Neighbours of every particle within `radius`, both directions (i sees j and j sees i).
+#[derive(Debug, Clone, Default)]
+pub struct NeighbourList {
+    /// Search radius (m): pairs with distance strictly below it are listed.
+    pub radius: f64,
+    /// `start[i]..start[i + 1]` indexes the neighbours of particle i.
+    pub start: Vec<usize>,
+    /// Neighbour index j.
+    pub j: Vec<u32>,
+    /// Distance |r_j - r_i|.
+    pub r: Vec<f64>,
+    // reusable buffers
+    cell_of: Vec<u32>,
+    cell_start: Vec<u32>,
+    sorted: Vec<u32>,
+    rows: RowBuilder,
+}
+
+impl NeighbourList {
+    pub fn new(radius: f64) -> Self {
+        Self {
+            radius,
+            ..Default::default()
+        }
+    }
+
+    /// Neighbour range of particle i.
+    #[inline(always)]
+    pub fn range(&self, i: usize) -> std::ops::Range<usize> {
+        self.start[i]..self.start[i + 1]
+    }
+
+    pub fn pairs(&self) -> usize {
+        self.j.len()
+    }
+
+    /// Rebuild the list for the given positions.
+    pub fn rebuild<const D: usize>(&mut self, pos: &[Vector<D>]) {
+        let n = pos.len();
+        let grid = Grid::<D>::fit(pos, self.radius);
+        // counting sort of particles by cell
+        self.cell_of.clear();
+        self.cell_of.extend(pos.iter().map(|p| grid.cell(p) as u32));
+        self.cell_start.clear();
+        self.cell_start.resize(grid.total + 1, 0);
+        for &c in &self.cell_of {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..grid.total {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.sorted.clear();
+        self.sorted.resize(n, 0);
+        {
+            let mut fill: Vec<u32> = self.cell_start[..grid.total].to_vec();
+            for (i, &c) in self.cell_of.iter().enumerate() {
+                let slot = &mut fill[c as usize];
+                self.sorted[*slot as usize] = i as u32;
+                *slot += 1;
+            }
+        }
+        // search, row by row in parallel, each particle's neighbours in ascending index order
+        let r2max = self.radius * self.radius;
+        let (cell_of, cell_start, sorted) = (&self.cell_of, &self.cell_start, &self.sorted);
+        self.rows.build(
+            n,
+            |i, js, rs| {
+                let before = js.len();
+                let pi = &pos[i];
+                grid.for_each_adjacent(cell_of[i] as usize, |c| {
+                    let (a, b) = (cell_start[c] as usize, cell_start[c + 1] as usize);
+                    for &jj in &sorted[a..b] {
+                        let j = jj as usize;
+                        if j == i {
+                            continue;
+                        }
+                        let mut d2 = 0.0;
+                        for k in 0..D {
+                            let d = pos[j][k] - pi[k];
+                            d2 += d * d;
+                        }
+                        if d2 < r2max {
+                            js.push(jj);
+                            rs.push(d2.sqrt());
+                        }
+                    }
+                });
+                sort_pairs(&mut js[before..], &mut rs[before..]);
+            },
+            &mut self.start,
+            &mut self.j,
+            &mut self.r,
+        );
+    }
+
+    /// Recompute the distances of the listed pairs after small moves of the particles.
+    pub fn refresh_distances<const D: usize>(&mut self, pos: &[Vector<D>]) {
+        let start = &self.start;
+        let j = &self.j;
+        self.r
+            .par_chunks_mut(4096)
+            .enumerate()
+            .for_each(|(c, rs)| {
+                let lo = c * 4096;
+                // find the particle owning entry lo
+                let mut i = start.partition_point(|&s| s <= lo) - 1;
+                for (k, r) in rs.iter_mut().enumerate() {
+                    let p = lo + k;
+                    while start[i + 1] <= p {
+                        i += 1;
+                    }
+                    *r = crate::dim::norm(&crate::dim::sub(&pos[j[p] as usize], &pos[i]));
+                }
+            });
+    }
+}
+
+/// Insertion sort of a short neighbour segment by index, keeping distances aligned.
+fn sort_pairs(j: &mut [u32], r: &mut [f64]) {
+    for a in 1..j.len() {
+        let (kj, kr) = (j[a], r[a]);
+        let mut b = a;
+        while b > 0 && j[b - 1] > kj {
+            j[b] = j[b - 1];
+            r[b] = r[b - 1];
+            b -= 1;
+        }
+        j[b] = kj;
+        r[b] = kr;
+    }
+}
+
+/// A uniform grid of cells at least `radius` wide covering the particles.
+#[derive(Debug, Clone, Copy)]
+pub struct Grid<const D: usize> {
+    origin: Vector<D>,
+    cell: f64,
+    dims: [usize; D],
+    total: usize,
+}
+
+impl<const D: usize> Grid<D> {
+    /// Fit a grid to the finite positions; cells grow if there would be too many of them.
+    pub fn fit(pos: &[Vector<D>], radius: f64) -> Self {
+        let mut lo = [f64::INFINITY; D];
+        let mut hi = [f64::NEG_INFINITY; D];
+        for p in pos {
+            for k in 0..D {
+                if p[k].is_finite() {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+        }
+        for k in 0..D {
+            if lo[k] > hi[k] {
+                lo[k] = 0.0;
+                hi[k] = 0.0;
+            }
+        }
+        let cap = (4 * pos.len() + 64) as f64;
+        let mut cell = radius;
+        loop {
+            let mut total = 1.0;
+            for k in 0..D {
+                total *= ((hi[k] - lo[k]) / cell).floor() + 1.0;
+            }
+            if total <= cap {
+                break;
+            }
+            cell *= (total / cap).powf(1.0 / D as f64).max(1.01);
+        }
+        let mut dims = [1usize; D];
+        let mut total = 1;
+        for k in 0..D {
+            dims[k] = ((hi[k] - lo[k]) / cell).floor() as usize + 1;
+            total *= dims[k];
+        }
+        Self {
+            origin: lo,
+            cell,
+            dims,
+            total,
+        }
+    }
+
+    #[inline(always)]
+    fn coord(&self, p: &Vector<D>, k: usize) -> usize {
+        let c = ((p[k] - self.origin[k]) / self.cell).floor();
+        // NaN casts to 0; out-of-range values clamp to the border cells
+        (c.max(0.0) as usize).min(self.dims[k] - 1)
+    }
+
+    /// Linear cell index of a point.
+    #[inline(always)]
+    pub fn cell(&self, p: &Vector<D>) -> usize {
+        let mut idx = 0;
+        for k in (0..D).rev() {
+            idx = idx * self.dims[k] + self.coord(p, k);
+        }
+        idx
+    }
+
+    /// Call `f` for every cell adjacent to (or equal to) cell `c`.
+    #[inline(always)]
+    fn for_each_adjacent(&self, c: usize, mut f: impl FnMut(usize)) {
+        let mut coords = [0usize; D];
+        let mut rest = c;
+        for k in 0..D {
+            coords[k] = rest % self.dims[k];
+            rest /= self.dims[k];
+        }
+        let combos = 3usize.pow(D as u32);
+        'outer: for code in 0..combos {
+            let mut idx = 0;
+            let mut cc = code;
+            let mut digits = [0i64; D];
+            for d in digits.iter_mut() {
+                *d = (cc % 3) as i64 - 1;
+                cc /= 3;
+            }
+            for k in (0..D).rev() {
+                let v = coords[k] as i64 + digits[k];
+                if v < 0 || v >= self.dims[k] as i64 {
+                    continue 'outer;
+                }
+                idx = idx * self.dims[k] + v as usize;
+            }
+            f(idx);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn brute<const D: usize>(pos: &[Vector<D>], radius: f64) -> Vec<Vec<u32>> {
+        (0..pos.len())
+            .map(|i| {
+                (0..pos.len())
+                    .filter(|&j| j != i && crate::dim::norm2(&crate::dim::sub(&pos[j], &pos[i])) < radius * radius)
+                    .map(|j| j as u32)
+                    .collect()
+            })
+            .collect()
+    }
+
+    fn check<const D: usize>(pos: Vec<Vector<D>>, radius: f64) {
+        let mut list = NeighbourList::new(radius);
+        list.rebuild(&pos);
+        let expect = brute(&pos, radius);
+        for (i, e) in expect.iter().enumerate() {
+            let got: Vec<u32> = list.j[list.range(i)].to_vec();
+            assert_eq!(&got, e, "particle {i}");
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn equals_brute_force_2d(pts in proptest::collection::vec((-1.0f64..1.0, -0.5f64..2.0), 0..300), radius in 0.01f64..0.5) {
+            check::<2>(pts.into_iter().map(|(x, z)| [x, z]).collect(), radius);
+        }
+
+        #[test]
+        fn equals_brute_force_3d(pts in proptest::collection::vec((-1.0f64..1.0, 0.0f64..0.3, -0.5f64..2.0), 0..300), radius in 0.02f64..0.6) {
+            check::<3>(pts.into_iter().map(|(x, y, z)| [x, y, z]).collect(), radius);
+        }
+
+        #[test]
+        fn stray_particles_far_away_are_still_exact(pts in proptest::collection::vec((-1.0f64..1.0, -1.0f64..1.0), 1..100), far in 1.0e3f64..1.0e6) {
+            let mut pos: Vec<[f64; 2]> = pts.into_iter().map(|(x, z)| [x * 0.1, z * 0.1]).collect();
+            pos.push([far, far]);
+            pos.push([far + 0.01, far]);
+            check::<2>(pos, 0.02);
+        }
+    }
+}

@@ -1,0 +1,150 @@
+//! Particle interaction models (Eq. 4-8) and the surface vector (Eq. 10) on a neighbour list.
+//!
+//! Every operator sums over the neighbours listed for particle i; `w` holds one weight per listed
+//! pair for the operator's radius (zero beyond it).
+
+use crate::dim::{self, Vector};
+use crate::kernel::{Kernel, KernelKind, LatticeConstants, lattice_constants};
+use crate::neighbours::NeighbourList;
+
+/// Kernels and lattice constants of a simulation, computed once from l0.
+#[derive(Debug, Clone, Copy)]
+pub struct Operators<const D: usize> {
+    pub l0: f64,
+    /// Kernel of number density, gradient, divergence and surface vector.
+    pub small: Kernel,
+    /// Kernel of the Laplacian.
+    pub lap: Kernel,
+    pub small_c: LatticeConstants,
+    pub lap_c: LatticeConstants,
+}
+
+impl<const D: usize> Operators<D> {
+    pub fn new(kind: KernelKind, l0: f64, re_small: f64, re_lap: f64) -> Self {
+        let small = Kernel::new(kind, re_small * l0);
+        let lap = Kernel::new(kind, re_lap * l0);
+        Self {
+            l0,
+            small,
+            lap,
+            small_c: lattice_constants::<D>(&small, l0),
+            lap_c: lattice_constants::<D>(&lap, l0),
+        }
+    }
+
+    /// The largest radius: the neighbour search radius.
+    pub fn search_radius(&self) -> f64 {
+        self.small.re.max(self.lap.re)
+    }
+
+    pub fn n0(&self) -> f64 {
+        self.small_c.n0
+    }
+
+    /// 2D / (n0 lambda) of the Laplacian (Eq. 6).
+    pub fn lap_coefficient(&self) -> f64 {
+        2.0 * D as f64 / (self.lap_c.n0 * self.lap_c.lambda)
+    }
+
+    /// Fill per-pair weights for both radii.
+    pub fn pair_weights(&self, nb: &NeighbourList, w_small: &mut Vec<f64>, w_lap: &mut Vec<f64>) {
+        use rayon::prelude::*;
+        w_small.resize(nb.r.len(), 0.0);
+        w_lap.resize(nb.r.len(), 0.0);
+        let (ks, kl) = (self.small, self.lap);
+        w_small
+            .par_iter_mut()
+            .zip(w_lap.par_iter_mut())
+            .zip(nb.r.par_iter())
+            .with_min_len(4096)
+            .for_each(|((ws, wl), &r)| {
+                *ws = ks.w(r);
+                *wl = kl.w(r);
+            });
+    }
+
+    /// Number density n_i (Eq. 8).
+    #[inline]
+    pub fn number_density(&self, nb: &NeighbourList, w_small: &[f64], i: usize) -> f64 {
+        w_small[nb.range(i)].iter().sum()
+    }
+
+    /// Divergence of a vector field (Eq. 5).
+    #[inline]
+    pub fn divergence(
+        &self,
+        nb: &NeighbourList,
+        w_small: &[f64],
+        pos: &[Vector<D>],
+        v: &[Vector<D>],
+        i: usize,
+    ) -> f64 {
+        let mut s = 0.0;
+        for p in nb.range(i) {
+            let w = w_small[p];
+            if w == 0.0 {
+                continue;
+            }
+            let j = nb.j[p] as usize;
+            let r = nb.r[p];
+            let rij = dim::sub(&pos[j], &pos[i]);
+            let dv = dim::sub(&v[j], &v[i]);
+            s += dim::dot(&dv, &rij) / (r * r) * w;
+        }
+        s * D as f64 / self.n0()
+    }
+
+    /// Laplacian of a vector field (Eq. 6).
+    #[inline]
+    pub fn laplacian_vector(
+        &self,
+        nb: &NeighbourList,
+        w_lap: &[f64],
+        v: &[Vector<D>],
+        i: usize,
+    ) -> Vector<D> {
+        let mut s = [0.0; D];
+        for p in nb.range(i) {
+            let w = w_lap[p];
+            if w == 0.0 {
+                continue;
+            }
+            let j = nb.j[p] as usize;
+            dim::axpy(&mut s, w, &dim::sub(&v[j], &v[i]));
+        }
+        dim::scale(&s, self.lap_coefficient())
+    }
+
+    /// Laplacian of a scalar field (Eq. 6).
+    #[inline]
+    pub fn laplacian_scalar(&self, nb: &NeighbourList, w_lap: &[f64], f: &[f64], i: usize) -> f64 {
+        let mut s = 0.0;
+        for p in nb.range(i) {
+            let j = nb.j[p] as usize;
+            s += w_lap[p] * (f[j] - f[i]);
+        }
+        s * self.lap_coefficient()
+    }
+
+    /// Surface vector F_i (Eq. 10).
+    #[inline]
+    pub fn surface_vector(
+        &self,
+        nb: &NeighbourList,
+        w_small: &[f64],
+        pos: &[Vector<D>],
+        i: usize,
+    ) -> Vector<D> {
+        let mut f = [0.0; D];
+        for p in nb.range(i) {
+            let w = w_small[p];
+            if w == 0.0 {
+                continue;
+            }
+            let j = nb.j[p] as usize;
+            let d = dim::sub(&pos[i], &pos[j]);
+            dim::axpy(&mut f, w / nb.r[p], &d);
+        }
+        dim::scale(&f, D as f64 / self.n0())
+    }
+}

@@ -1,0 +1,89 @@
+//! Particle storage as a structure of arrays: kinds fluid / wall / dummy, body ids (method.md section 2).
+
+use crate::dim::Vector;
+
+/// What a particle is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Kind {
+    /// Moves by the momentum equation.
+    Fluid = 0,
+    /// First solid layer: pressure is solved, velocity prescribed.
+    Wall = 1,
+    /// Solid layers behind the wall: only fill the number-density support.
+    Dummy = 2,
+}
+
+impl Kind {
+    pub fn is_solid(self) -> bool {
+        !matches!(self, Kind::Fluid)
+    }
+    /// Takes part in the pressure equation and the pressure gradient.
+    pub fn has_pressure(self) -> bool {
+        !matches!(self, Kind::Dummy)
+    }
+}
+
+/// All particles of a simulation, structure of arrays.
+#[derive(Debug, Clone, Default)]
+pub struct Particles<const D: usize> {
+    pub pos: Vec<Vector<D>>,
+    pub vel: Vec<Vector<D>>,
+    pub kind: Vec<Kind>,
+    /// Body id of solid particles (index into the body list); -1 for fluid.
+    pub body: Vec<i32>,
+    /// Inward normal of the solid face a wall particle lies on (zero for fluid and dummy);
+    /// for a corner particle the sum of its faces' normals (see `probes::force`).
+    pub normal: Vec<Vector<D>>,
+    pub pressure: Vec<f64>,
+    /// Number density at the last neighbour search.
+    pub n: Vec<f64>,
+    /// Free-surface flag from the last detection.
+    pub surface: Vec<bool>,
+    /// Carries a pressure in this step: takes part in the pressure equation and the gradient.
+    pub carrier: Vec<bool>,
+}
+
+impl<const D: usize> Particles<D> {
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Append one particle at rest.
+    pub fn push(&mut self, pos: Vector<D>, kind: Kind, body: i32, normal: Vector<D>) {
+        self.pos.push(pos);
+        self.vel.push([0.0; D]);
+        self.kind.push(kind);
+        self.body.push(body);
+        self.normal.push(normal);
+        self.pressure.push(0.0);
+        self.n.push(0.0);
+        self.surface.push(false);
+        self.carrier.push(kind.has_pressure());
+    }
+
+    pub fn count(&self, kind: Kind) -> usize {
+        self.kind.iter().filter(|&&k| k == kind).count()
+    }
+
+    /// Reorder every array by `order` (new index -> old index).
+    pub fn permute(&mut self, order: &[u32]) {
+        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+            let old = std::mem::take(v);
+            v.extend(order.iter().map(|&o| old[o as usize]));
+        }
+        apply(&mut self.pos, order);
+        apply(&mut self.vel, order);
+        apply(&mut self.kind, order);
+        apply(&mut self.body, order);
+        apply(&mut self.normal, order);
+        apply(&mut self.pressure, order);
+        apply(&mut self.n, order);
+        apply(&mut self.surface, order);
+        apply(&mut self.carrier, order);
+    }
+}

@@ -1,0 +1,222 @@
+//! The simulation state and the order of the stages of one time step (method.md section 5).
+
+use crate::case::{Case, build};
+use crate::dim::{self, Vector};
+use crate::error::RunError;
+use crate::method::MethodParams;
+use crate::neighbours::NeighbourList;
+use crate::operators::Operators;
+use crate::particles::{Kind, Particles};
+use crate::step::pressure::{PressureInputs, PressureSystem};
+use crate::step::{collision, correct, predict, shifting, surface, timestep};
+
+/// Running totals of a simulation.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunStats {
+    pub solves: usize,
+    pub ppe_iterations_sum: usize,
+    pub ppe_iterations_max: usize,
+    pub collisions: usize,
+    pub isolated_marked: usize,
+}
+
+impl RunStats {
+    pub fn ppe_iterations_mean(&self) -> f64 {
+        if self.solves == 0 {
+            0.0
+        } else {
+            self.ppe_iterations_sum as f64 / self.solves as f64
+        }
+    }
+}
+
+/// One simulation in D dimensions: particles, operators, buffers and the clock.
+pub struct Simulation<const D: usize> {
+    pub method: MethodParams,
+    pub ops: Operators<D>,
+    pub particles: Particles<D>,
+    pub bodies: Vec<String>,
+    pub nb: NeighbourList,
+    pub w_small: Vec<f64>,
+    pub w_lap: Vec<f64>,
+    pub pressure: PressureSystem,
+    pub time: f64,
+    pub step: usize,
+    pub stats: RunStats,
+    pub l0: f64,
+    pub rho: f64,
+    pub nu: f64,
+    pub gravity: Vector<D>,
+    pub dt_max: f64,
+    buf_a: Vec<Vector<D>>,
+    buf_b: Vec<Vector<D>>,
+}
+
+impl<const D: usize> Simulation<D> {
+    /// Build the particles of a validated case and prepare the first step.
+    pub fn new(case: &Case) -> Self {
+        let built = build::<D>(case);
+        let method = case.method.clone();
+        let re_lap = if D == 2 {
+            method.re_laplacian_2d
+        } else {
+            method.re_laplacian_3d
+        };
+        let ops = Operators::<D>::new(method.kernel, case.l0, method.re_number_density, re_lap);
+        let g = case.fluid.gravity;
+        let depth = case.depth().max(case.l0);
+        let dt_max = if method.dt_max > 0.0 {
+            method.dt_max
+        } else if g > 0.0 {
+            method.courant * case.l0 / (g * depth).sqrt()
+        } else {
+            method.courant * case.l0 / 1.0
+        };
+        let mut sim = Self {
+            ops,
+            particles: built.particles,
+            bodies: built.bodies,
+            nb: NeighbourList::new(ops.search_radius()),
+            w_small: vec![],
+            w_lap: vec![],
+            pressure: PressureSystem::default(),
+            time: 0.0,
+            step: 0,
+            stats: RunStats::default(),
+            l0: case.l0,
+            rho: case.fluid.density,
+            nu: case.fluid.viscosity,
+            gravity: dim::gravity::<D>(g),
+            dt_max,
+            method,
+            buf_a: vec![],
+            buf_b: vec![],
+        };
+        sim.refresh_neighbours();
+        surface::detect(&sim.ops, &sim.nb, &sim.w_small, &mut sim.particles, &sim.method.surface);
+        sim
+    }
+
+    fn refresh_neighbours(&mut self) {
+        self.nb.rebuild(&self.particles.pos);
+        self.ops.pair_weights(&self.nb, &mut self.w_small, &mut self.w_lap);
+    }
+
+    /// Largest fluid speed.
+    pub fn max_speed(&self) -> f64 {
+        let p = &self.particles;
+        (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid)
+            .map(|i| dim::norm(&p.vel[i]))
+            .fold(0.0, f64::max)
+    }
+
+    /// The Courant-limited step for the current state.
+    pub fn courant_dt(&self) -> f64 {
+        timestep::courant_step(self.method.courant, self.l0, self.max_speed(), self.dt_max, self.nu)
+    }
+
+    /// Advance by `dt` through the stages of method.md section 5.
+    pub fn advance(&mut self, dt: f64) -> Result<(), RunError> {
+        let m = &self.method;
+        // 1. explicit part: viscosity and gravity, r*
+        predict::predict(
+            &self.ops,
+            &self.nb,
+            &self.w_lap,
+            &mut self.particles,
+            self.nu,
+            &self.gravity,
+            dt,
+            &mut self.buf_a,
+        );
+        // 2. prescribed solids: all fixed in this version
+        // 4. neighbour search at r* (before the collision, which only nudges particles)
+        self.nb.rebuild(&self.particles.pos);
+        // 3. collision model
+        if m.collision.enabled {
+            self.stats.collisions += collision::collide(
+                &self.nb,
+                &mut self.particles,
+                &m.collision,
+                self.l0,
+                dt,
+                &mut self.buf_a,
+            );
+            self.nb.refresh_distances(&self.particles.pos);
+        }
+        self.ops.pair_weights(&self.nb, &mut self.w_small, &mut self.w_lap);
+        // 5. number density n* and free surface
+        surface::detect(&self.ops, &self.nb, &self.w_small, &mut self.particles, &m.surface);
+        // 6-7. pressure equation, negative-pressure clamp
+        let (report, isolated) = self
+            .pressure
+            .solve(
+                &self.ops,
+                &self.nb,
+                &self.w_small,
+                &self.w_lap,
+                &mut self.particles,
+                m,
+                PressureInputs {
+                    rho: self.rho,
+                    dt,
+                    gravity: self.gravity,
+                },
+            )
+            .map_err(|source| RunError::Solver {
+                step: self.step,
+                time: self.time,
+                source,
+            })?;
+        self.stats.solves += 1;
+        if std::env::var_os("MPS_DEBUG").is_some() { eprintln!("step {} dt {:.3e} iter {} res {:.2e} unknowns {} vmax {:.3e}", self.step, dt, report.iterations, report.residual, self.pressure.particle.len(), self.max_speed()); }
+        self.stats.ppe_iterations_sum += report.iterations;
+        self.stats.ppe_iterations_max = self.stats.ppe_iterations_max.max(report.iterations);
+        self.stats.isolated_marked += isolated;
+        // 8. correction
+        correct::correct(
+            &self.ops,
+            &self.nb,
+            &self.w_small,
+            &mut self.particles,
+            m.gradient,
+            m.gradient_reference,
+            self.rho,
+            dt,
+            &mut self.buf_b,
+        );
+        // particle shifting
+        if m.shifting.enabled {
+            shifting::shift(
+                &self.ops,
+                &self.nb,
+                &self.w_small,
+                &mut self.particles,
+                &m.shifting,
+                &mut self.buf_a,
+            );
+        }
+        self.time += dt;
+        self.step += 1;
+        self.check_finite()
+    }
+
+    fn check_finite(&self) -> Result<(), RunError> {
+        let p = &self.particles;
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Fluid
+                && !(p.pos[i].iter().all(|v| v.is_finite())
+                    && p.vel[i].iter().all(|v| v.is_finite())
+                    && p.pressure[i].is_finite())
+            {
+                return Err(RunError::BlowUp {
+                    step: self.step,
+                    time: self.time,
+                    message: format!("particle {i} has a non-finite position, velocity or pressure"),
+                });
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,9 @@
+//! The stages of one semi-implicit time step (method.md section 5), one file each.
+
+pub mod collision;
+pub mod correct;
+pub mod predict;
+pub mod pressure;
+pub mod shifting;
+pub mod surface;
+pub mod timestep;

@@ -1,0 +1,307 @@
+//! Pressure Poisson equation (Eq. 9) with the mixed source term and quasi-compressibility,
+//! assembled as a symmetric positive definite sparse matrix and solved (steps 6-7).
+//!
+//! Row of unknown i (fluid or wall, not on the surface), sign flipped so the matrix is SPD:
+//! sum_j a_ij (P_i - P_j) + (rho kappa / dt^2) P_i
+//!     = -(1 - gamma) (rho / dt) <div V*>_i + gamma (rho / dt^2) (n*_i - n0) / n0,
+//! a_ij = 2D / (n0 lambda) W_lap(r_ij) over the pressure carriers; surface neighbours hold
+//! P = 0 (Dirichlet). Which solid particles carry pressure depends on the wall treatment:
+//! `solved` (the paper's): wall particles get the row above and dummies take no part;
+//! `extrapolated`: every solid particle within the Laplacian radius of fluid gets the row
+//! sum_j a_sj (P_s - P_j) = (rho/dt) sum_j a_sj (V~_j - V_s).(r_s - r_j), the wall condition
+//! dP/dn = (rho/dt)(V* - V_wall).n averaged over its neighbours (V~_j = V*_j for fluid,
+//! V_s + g dt for solids), and the fluid rows' divergence then sums over fluid only.
+
+use crate::linsolve::{CsrMatrix, SolveReport, Solver, SolverError};
+use crate::dim;
+use crate::method::{MethodParams, WallPressure};
+use crate::neighbours::NeighbourList;
+use crate::operators::Operators;
+use crate::particles::{Kind, Particles};
+use crate::rows::RowBuilder;
+use rayon::prelude::*;
+
+const NONE: u32 = u32::MAX;
+
+/// Buffers of the pressure equation, reused every step.
+#[derive(Debug, Clone, Default)]
+pub struct PressureSystem {
+    /// Unknown index of each particle, `u32::MAX` if it is not an unknown.
+    pub unknown: Vec<u32>,
+    /// Particle of each unknown.
+    pub particle: Vec<u32>,
+    pub matrix: CsrMatrix,
+    pub rhs: Vec<f64>,
+    pub x: Vec<f64>,
+    rows: RowBuilder,
+    queue: Vec<u32>,
+    reached: Vec<bool>,
+    solver: Solver,
+}
+
+/// Physical inputs of one assembly.
+#[derive(Debug, Clone, Copy)]
+pub struct PressureInputs<const D: usize> {
+    pub rho: f64,
+    pub dt: f64,
+    pub gravity: [f64; D],
+}
+
+impl PressureSystem {
+    /// Assemble, solve and write the pressure of every particle (zero for surface and dummy).
+    /// Returns the solver's report and the number of particles of isolated clusters that were
+    /// set to the surface.
+    pub fn solve<const D: usize>(
+        &mut self,
+        ops: &Operators<D>,
+        nb: &NeighbourList,
+        w_small: &[f64],
+        w_lap: &[f64],
+        p: &mut Particles<D>,
+        method: &MethodParams,
+        inp: PressureInputs<D>,
+    ) -> Result<(SolveReport, usize), SolverError> {
+        let mut isolated = 0;
+        loop {
+            self.number_unknowns(nb, w_lap, p, method.wall_pressure);
+            self.assemble(ops, nb, w_small, w_lap, p, method, inp);
+            if method.compressibility > 0.0 {
+                break;
+            }
+            let found = self.isolate_unanchored(nb, w_lap, p);
+            if found == 0 {
+                break;
+            }
+            isolated += found;
+        }
+        // warm start from the last pressure
+        self.x.clear();
+        self.x
+            .extend(self.particle.iter().map(|&i| p.pressure[i as usize]));
+        let report = self
+            .solver
+            .solve(&method.solver, &self.matrix, &self.rhs, &mut self.x)?;
+        let clamp = method.clamp_negative_pressure;
+        let (unknown, x, kind) = (&self.unknown, &self.x, &p.kind);
+        p.pressure
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, pr)| {
+                let u = unknown[i];
+                *pr = if u == NONE {
+                    0.0
+                } else if clamp && kind[i] == Kind::Fluid {
+                    x[u as usize].max(0.0)
+                } else {
+                    x[u as usize]
+                };
+            });
+        Ok((report, isolated))
+    }
+
+    /// Mark the pressure carriers and number the unknowns.
+    fn number_unknowns<const D: usize>(
+        &mut self,
+        nb: &NeighbourList,
+        w_lap: &[f64],
+        p: &mut Particles<D>,
+        wall: WallPressure,
+    ) {
+        let kind = &p.kind;
+        p.carrier.par_iter_mut().enumerate().for_each(|(i, c)| {
+            *c = match (kind[i], wall) {
+                (Kind::Fluid, _) => true,
+                (k, WallPressure::Solved) => k == Kind::Wall,
+                (_, WallPressure::Extrapolated) => nb
+                    .range(i)
+                    .any(|q| w_lap[q] > 0.0 && kind[nb.j[q] as usize] == Kind::Fluid),
+            };
+        });
+        if wall == WallPressure::Extrapolated {
+            // extrapolated solids are never Dirichlet
+            for i in 0..p.len() {
+                if kind[i].is_solid() {
+                    p.surface[i] = false;
+                }
+            }
+        }
+        self.unknown.clear();
+        self.particle.clear();
+        for i in 0..p.len() {
+            if p.carrier[i] && !p.surface[i] {
+                self.unknown.push(self.particle.len() as u32);
+                self.particle.push(i as u32);
+            } else {
+                self.unknown.push(NONE);
+            }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn assemble<const D: usize>(
+        &mut self,
+        ops: &Operators<D>,
+        nb: &NeighbourList,
+        w_small: &[f64],
+        w_lap: &[f64],
+        p: &Particles<D>,
+        method: &MethodParams,
+        inp: PressureInputs<D>,
+    ) {
+        let coef = ops.lap_coefficient();
+        let diag_extra = inp.rho * method.compressibility / (inp.dt * inp.dt);
+        let (unknown, particle) = (&self.unknown, &self.particle);
+        let m = &mut self.matrix;
+        m.n = particle.len();
+        self.rows.build(
+            particle.len(),
+            |u, cols, vals| {
+                let i = particle[u] as usize;
+                let mut diag = if p.kind[i] == Kind::Fluid { diag_extra } else { 0.0 };
+                let mut diag_slot = None;
+                for q in nb.range(i) {
+                    let w = w_lap[q];
+                    let j = nb.j[q] as usize;
+                    if w == 0.0 || !p.carrier[j] {
+                        continue;
+                    }
+                    let a = coef * w;
+                    diag += a;
+                    let uj = unknown[j];
+                    if uj != NONE {
+                        if diag_slot.is_none() && uj > u as u32 {
+                            diag_slot = Some(cols.len());
+                            cols.push(u as u32);
+                            vals.push(0.0);
+                        }
+                        cols.push(uj);
+                        vals.push(-a);
+                    }
+                }
+                let slot = match diag_slot {
+                    Some(s) => s,
+                    None => {
+                        cols.push(u as u32);
+                        vals.push(0.0);
+                        cols.len() - 1
+                    }
+                };
+                vals[slot] = diag;
+            },
+            &mut m.row_start,
+            &mut m.col,
+            &mut m.val,
+        );
+        let (rho, dt, gamma) = (inp.rho, inp.dt, method.gamma);
+        let n0 = ops.n0();
+        let extrapolated = method.wall_pressure == WallPressure::Extrapolated;
+        let g_dt = dim::scale(&inp.gravity, dt);
+        self.rhs.clear();
+        self.rhs.resize(particle.len(), 0.0);
+        self.rhs
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(u, b)| {
+                let i = particle[u] as usize;
+                if p.kind[i] == Kind::Fluid {
+                    let div = if extrapolated {
+                        fluid_divergence(ops, nb, w_small, p, i)
+                    } else {
+                        ops.divergence(nb, w_small, &p.pos, &p.vel, i)
+                    };
+                    let compress = (p.n[i] - n0) / n0;
+                    *b = -(1.0 - gamma) * rho / dt * div + gamma * rho / (dt * dt) * compress;
+                } else if extrapolated {
+                    // wall condition averaged over the neighbours with the Laplacian weights
+                    let mut s = 0.0;
+                    for q in nb.range(i) {
+                        let j = nb.j[q] as usize;
+                        if w_lap[q] == 0.0 || !p.carrier[j] {
+                            continue;
+                        }
+                        let dv = if p.kind[j] == Kind::Fluid {
+                            dim::sub(&p.vel[j], &p.vel[i])
+                        } else {
+                            g_dt
+                        };
+                        let d = dim::sub(&p.pos[i], &p.pos[j]);
+                        s += coef * w_lap[q] * dim::dot(&dv, &d);
+                    }
+                    *b = rho / dt * s;
+                } else {
+                    let div = ops.divergence(nb, w_small, &p.pos, &p.vel, i);
+                    let compress = (p.n[i] - n0) / n0;
+                    *b = -(1.0 - gamma) * rho / dt * div + gamma * rho / (dt * dt) * compress;
+                }
+            });
+    }
+
+    /// Mark as surface every unknown whose connected group touches no Dirichlet particle
+    /// (the matrix would be singular there). Returns how many were marked.
+    fn isolate_unanchored<const D: usize>(
+        &mut self,
+        nb: &NeighbourList,
+        w_lap: &[f64],
+        p: &mut Particles<D>,
+    ) -> usize {
+        let nu = self.particle.len();
+        self.reached.clear();
+        self.reached.resize(nu, false);
+        self.queue.clear();
+        for u in 0..nu {
+            let i = self.particle[u] as usize;
+            let anchored = nb.range(i).any(|q| {
+                let j = nb.j[q] as usize;
+                w_lap[q] > 0.0 && p.carrier[j] && self.unknown[j] == NONE
+            });
+            if anchored {
+                self.reached[u] = true;
+                self.queue.push(u as u32);
+            }
+        }
+        let m = &self.matrix;
+        let mut head = 0;
+        while head < self.queue.len() {
+            let u = self.queue[head] as usize;
+            head += 1;
+            for q in m.row_start[u]..m.row_start[u + 1] {
+                let v = m.col[q] as usize;
+                if !self.reached[v] {
+                    self.reached[v] = true;
+                    self.queue.push(v as u32);
+                }
+            }
+        }
+        let mut marked = 0;
+        for u in 0..nu {
+            if !self.reached[u] {
+                p.surface[self.particle[u] as usize] = true;
+                marked += 1;
+            }
+        }
+        marked
+    }
+}
+
+/// Divergence of V* over fluid neighbours only (the walls act through their rows).
+fn fluid_divergence<const D: usize>(
+    ops: &Operators<D>,
+    nb: &NeighbourList,
+    w_small: &[f64],
+    p: &Particles<D>,
+    i: usize,
+) -> f64 {
+    let mut s = 0.0;
+    for q in nb.range(i) {
+        let j = nb.j[q] as usize;
+        let w = w_small[q];
+        if w == 0.0 || p.kind[j] != Kind::Fluid {
+            continue;
+        }
+        let r = nb.r[q];
+        let rij = dim::sub(&p.pos[j], &p.pos[i]);
+        s += dim::dot(&dim::sub(&p.vel[j], &p.vel[i]), &rij) / (r * r) * w;
+    }
+    s * D as f64 / ops.n0()
+}

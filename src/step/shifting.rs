@@ -1,0 +1,68 @@
+//! Particle shifting (Lind et al. 2012, free-surface aware): dr_i = -A l0^2 grad C_i with
+//! grad C_i = (D/n0) sum_j r_ij / |r_ij|^2 W(r_ij); at and next to the free surface only the
+//! tangential part is applied, so the surface does not diffuse outward.
+
+use crate::dim::{self, Vector};
+use crate::method::ShiftingParams;
+use crate::neighbours::NeighbourList;
+use crate::operators::Operators;
+use crate::particles::{Kind, Particles};
+use rayon::prelude::*;
+
+/// Shift fluid particles towards a uniform distribution.
+pub fn shift<const D: usize>(
+    ops: &Operators<D>,
+    nb: &NeighbourList,
+    w_small: &[f64],
+    p: &mut Particles<D>,
+    params: &ShiftingParams,
+    buf: &mut Vec<Vector<D>>,
+) {
+    let l0 = ops.l0;
+    let n0 = ops.n0();
+    let max = params.max_shift * l0;
+    buf.resize(p.len(), [0.0; D]);
+    let pr: &Particles<D> = p;
+    buf.par_iter_mut()
+        .enumerate()
+        .with_min_len(256)
+        .for_each(|(i, out)| {
+            *out = [0.0; D];
+            if pr.kind[i] != Kind::Fluid {
+                return;
+            }
+            let mut grad_c = [0.0; D];
+            let mut near_surface = pr.surface[i];
+            for q in nb.range(i) {
+                let w = w_small[q];
+                if w == 0.0 {
+                    continue;
+                }
+                let j = nb.j[q] as usize;
+                let r = nb.r[q];
+                let rij = dim::sub(&pr.pos[j], &pr.pos[i]);
+                dim::axpy(&mut grad_c, w / (r * r), &rij);
+                near_surface |= pr.surface[j] && pr.kind[j] == Kind::Fluid;
+            }
+            let grad_c = dim::scale(&grad_c, D as f64 / n0);
+            let mut dr = dim::scale(&grad_c, -params.coefficient * l0 * l0);
+            if near_surface {
+                // remove the part along the outward normal (-grad C)
+                let gn = dim::norm(&grad_c);
+                if gn > 0.0 {
+                    let n = dim::scale(&grad_c, 1.0 / gn);
+                    let along = dim::dot(&dr, &n);
+                    dim::axpy(&mut dr, -along, &n);
+                }
+            }
+            let len = dim::norm(&dr);
+            if len > max {
+                dr = dim::scale(&dr, max / len);
+            }
+            *out = dr;
+        });
+    p.pos
+        .par_iter_mut()
+        .zip(buf.par_iter())
+        .for_each(|(x, d)| dim::axpy(x, 1.0, d));
+}
