@@ -1,0 +1,466 @@
+//! The `mps` command line: bad input is refused with a message naming the file and key and
+//! leaves no run folder; presets are listed and shown; a shown preset runs into a complete
+//! run folder; an existing folder needs --force; garbage never panics.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+const MPS: &str = env!("CARGO_BIN_EXE_mps");
+
+/// Exit code of a Rust panic.
+const PANIC_EXIT: i32 = 101;
+
+/// A fresh, empty scratch folder under the system temp dir, removed on drop.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(name: &str) -> Self {
+        static COUNT: AtomicUsize = AtomicUsize::new(0);
+        let n = COUNT.fetch_add(1, Ordering::SeqCst);
+        let dir =
+            std::env::temp_dir().join(format!("mps-cli-test-{}-{name}-{n}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("create scratch dir");
+        Self(dir)
+    }
+    fn path(&self, rel: &str) -> PathBuf {
+        self.0.join(rel)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn mps(args: &[&str], cwd: &Path) -> Output {
+    Command::new(MPS)
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run the mps binary")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// The still-water preset as a complete case file.
+fn shown_still_water(cwd: &Path) -> String {
+    let o = mps(&["show", "still-water"], cwd);
+    assert!(
+        o.status.success(),
+        "mps show still-water failed: {}",
+        text(&o.stderr)
+    );
+    text(&o.stdout)
+}
+
+/// Replace exactly one occurrence of `from` (so that an edit cannot silently miss).
+fn edit(case: &str, from: &str, to: &str) -> String {
+    assert_eq!(
+        case.matches(from).count(),
+        1,
+        "`{from}` should occur once in the shown case:\n{case}"
+    );
+    case.replacen(from, to, 1)
+}
+
+/// Assert a refused run: exit code neither 0 nor a panic, stderr contains every `needles`
+/// entry, and the --out folder was not created. Returns stderr.
+fn assert_refused(o: &Output, out: &Path, needles: &[&str]) -> String {
+    let err = text(&o.stderr);
+    let code = o.status.code();
+    assert!(
+        !o.status.success(),
+        "expected failure, got success; stderr:\n{err}"
+    );
+    assert_ne!(code, Some(PANIC_EXIT), "mps panicked:\n{err}");
+    assert!(!err.contains("panicked"), "mps panicked:\n{err}");
+    for n in needles {
+        assert!(err.contains(n), "stderr should mention `{n}`:\n{err}");
+    }
+    assert!(
+        !out.exists(),
+        "the run folder {} must not be created for a refused case",
+        out.display()
+    );
+    err
+}
+
+fn run_file(
+    s: &Scratch,
+    file_name: &str,
+    contents: &str,
+    extra: &[&str],
+) -> (Output, PathBuf, PathBuf) {
+    let file = s.path(file_name);
+    std::fs::write(&file, contents).unwrap();
+    let out = s.path("out");
+    let mut args = vec![
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--threads",
+        "1",
+    ];
+    args.extend_from_slice(extra);
+    (mps(&args, &s.0), file, out)
+}
+
+// (a) misspelled keys
+
+#[test]
+fn misspelled_top_level_key_is_refused() {
+    let s = Scratch::new("typo-top");
+    let case = edit(&shown_still_water(&s.0), "l0 = 0.005\n", "l00 = 0.005\n");
+    let (o, file, out) = run_file(&s, "typo.toml", &case, &[]);
+    assert_refused(&o, &out, &[file.to_str().unwrap(), "l00"]);
+}
+
+#[test]
+fn misspelled_nested_key_is_refused() {
+    let s = Scratch::new("typo-tank");
+    let case = edit(&shown_still_water(&s.0), "length = 0.5\n", "lenght = 0.5\n");
+    let (o, file, out) = run_file(&s, "typo.toml", &case, &[]);
+    // the key is named with its table
+    assert_refused(&o, &out, &[file.to_str().unwrap(), "tank.lenght"]);
+}
+
+// (b) missing key
+
+#[test]
+fn missing_end_time_is_refused() {
+    let s = Scratch::new("missing");
+    let case = edit(&shown_still_water(&s.0), "end_time = 10.0\n", "");
+    let (o, file, out) = run_file(&s, "missing.toml", &case, &[]);
+    assert_refused(&o, &out, &[file.to_str().unwrap(), "end_time"]);
+}
+
+// (c) negative size
+
+#[test]
+fn negative_tank_length_is_refused() {
+    let s = Scratch::new("negative");
+    let out = s.path("out");
+    let o = mps(
+        &[
+            "run",
+            "still-water",
+            "--set",
+            "tank.length=-1",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &s.0,
+    );
+    assert_refused(&o, &out, &["tank.length", "still-water"]);
+}
+
+// (d) water outside the tank
+
+#[test]
+fn water_outside_tank_is_refused() {
+    let s = Scratch::new("outside");
+    let out = s.path("out");
+    let o = mps(
+        &[
+            "run",
+            "still-water",
+            "--set",
+            "water.0.max=[0.6, 0.114]",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &s.0,
+    );
+    let err = assert_refused(&o, &out, &["water.0"]);
+    assert!(
+        err.contains("outside"),
+        "stderr should say the block is outside the tank:\n{err}"
+    );
+}
+
+#[test]
+fn water_outside_tank_in_a_file_is_refused() {
+    let s = Scratch::new("outside-file");
+    let case = edit(
+        &shown_still_water(&s.0),
+        "max = [0.5, 0.114]",
+        "max = [0.5, 0.3]",
+    );
+    let (o, file, out) = run_file(&s, "outside.toml", &case, &[]);
+    assert_refused(&o, &out, &[file.to_str().unwrap(), "water.0"]);
+}
+
+// (e) too coarse for a block
+
+#[test]
+fn too_coarse_l0_is_refused() {
+    let s = Scratch::new("coarse");
+    let out = s.path("out");
+    // depth 0.114 m / 0.05 m = 2.3 particles across the water block
+    let o = mps(
+        &[
+            "run",
+            "still-water",
+            "--set",
+            "l0=0.05",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &s.0,
+    );
+    let err = assert_refused(&o, &out, &["water.0", "l0"]);
+    assert!(
+        err.contains("at least 4"),
+        "stderr should say at least 4 particles are needed:\n{err}"
+    );
+}
+
+// (f) presets
+
+#[test]
+fn presets_are_listed() {
+    let s = Scratch::new("presets");
+    let o = mps(&["presets"], &s.0);
+    assert!(o.status.success());
+    let out = text(&o.stdout);
+    let names: Vec<&str> = out
+        .lines()
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
+    for want in ["still-water", "dam-break", "dam-break-lobovsky"] {
+        assert!(
+            names.contains(&want),
+            "`mps presets` should list {want}:\n{out}"
+        );
+    }
+    // every listed preset can be shown
+    for name in names {
+        let o = mps(&["show", name], &s.0);
+        assert!(o.status.success(), "mps show {name}: {}", text(&o.stderr));
+        assert!(text(&o.stdout).contains(&format!("name = \"{name}\"")));
+    }
+}
+
+#[test]
+fn unknown_preset_is_refused() {
+    let s = Scratch::new("unknown");
+    let out = s.path("out");
+    let o = mps(
+        &["run", "no-such-preset", "--out", out.to_str().unwrap()],
+        &s.0,
+    );
+    assert_refused(&o, &out, &["no-such-preset", "mps presets"]);
+}
+
+// (g) a shown preset runs into a complete run folder; (h) --force
+
+fn assert_complete_run_folder(out: &Path) {
+    for f in ["case.toml", "summary.json", "particles.pvd"] {
+        assert!(out.join(f).is_file(), "run folder lacks {f}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+            .expect("summary.json is JSON");
+    assert_eq!(summary["status"], "completed", "summary: {summary}");
+    assert!(summary["steps"].as_u64().unwrap() > 0);
+    assert!(summary["simulated_time_s"].as_f64().unwrap() >= 0.01 - 1e-9);
+    let csvs: Vec<PathBuf> = std::fs::read_dir(out.join("probes"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "csv"))
+        .collect();
+    assert!(!csvs.is_empty(), "no probes/*.csv");
+    for c in &csvs {
+        let t = std::fs::read_to_string(c).unwrap();
+        let header = t.lines().next().unwrap_or("");
+        assert!(
+            header.starts_with("time_s"),
+            "{}: header `{header}`",
+            c.display()
+        );
+        assert!(t.lines().count() >= 2, "{}: no samples", c.display());
+    }
+    let vtus = std::fs::read_dir(out.join("particles"))
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|e| e == "vtu")
+        })
+        .count();
+    assert!(vtus >= 1, "no particles/*.vtu");
+    // the written case.toml is itself a valid case file (round trip)
+    let o = mps(&["show", out.join("case.toml").to_str().unwrap()], out);
+    assert!(
+        o.status.success(),
+        "case.toml of the run does not load: {}",
+        text(&o.stderr)
+    );
+}
+
+#[test]
+fn shown_preset_runs_and_rerun_needs_force() {
+    let s = Scratch::new("run");
+    let file = s.path("still.toml");
+    std::fs::write(&file, shown_still_water(&s.0)).unwrap();
+    let out = s.path("out");
+    let args = [
+        "run",
+        file.to_str().unwrap(),
+        "--set",
+        "end_time=0.01",
+        "--set",
+        "l0=0.01",
+        "--out",
+        out.to_str().unwrap(),
+        "--threads",
+        "1",
+    ];
+    let o = mps(&args, &s.0);
+    assert!(o.status.success(), "run failed:\n{}", text(&o.stderr));
+    assert_complete_run_folder(&out);
+    // the overrides reached the case that ran
+    let ran = std::fs::read_to_string(out.join("case.toml")).unwrap();
+    assert!(
+        ran.contains("l0 = 0.01\n") && ran.contains("end_time = 0.01\n"),
+        "case.toml:\n{ran}"
+    );
+
+    // (h) again into the same, now non-empty folder: refused, pointing at --force, untouched
+    let before = std::fs::read(out.join("summary.json")).unwrap();
+    let o = mps(&args, &s.0);
+    let err = text(&o.stderr);
+    assert!(
+        !o.status.success(),
+        "a second run into a non-empty folder must fail"
+    );
+    assert_ne!(o.status.code(), Some(PANIC_EXIT), "{err}");
+    assert!(
+        err.contains("--force"),
+        "stderr should mention --force:\n{err}"
+    );
+    assert_eq!(
+        std::fs::read(out.join("summary.json")).unwrap(),
+        before,
+        "a refused run must not touch the folder"
+    );
+
+    let mut forced = args.to_vec();
+    forced.push("--force");
+    let o = mps(&forced, &s.0);
+    assert!(
+        o.status.success(),
+        "--force run failed:\n{}",
+        text(&o.stderr)
+    );
+    assert_complete_run_folder(&out);
+}
+
+// (i) garbage never panics
+
+/// Deterministic pseudo-random bytes (xorshift64).
+fn bytes(seed: u64, n: usize, printable: bool) -> Vec<u8> {
+    let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    (0..n)
+        .map(|_| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            let b = (s >> 32) as u8;
+            if printable { b' ' + b % 95 } else { b }
+        })
+        .collect()
+}
+
+fn assert_clean_failure(o: &Output, what: &str) {
+    let err = text(&o.stderr);
+    assert_ne!(
+        o.status.code(),
+        Some(PANIC_EXIT),
+        "{what}: mps panicked:\n{err}"
+    );
+    assert!(!err.contains("panicked"), "{what}: mps panicked:\n{err}");
+    assert!(
+        o.status.code().is_some(),
+        "{what}: killed by a signal:\n{err}"
+    );
+    assert!(!o.status.success(), "{what}: garbage accepted");
+    assert!(err.contains("error"), "{what}: no error message on stderr");
+}
+
+#[test]
+fn garbage_case_files_never_panic() {
+    let s = Scratch::new("garbage");
+    let out = s.path("out");
+    let mut inputs: Vec<(String, Vec<u8>)> = vec![
+        ("empty".into(), vec![]),
+        ("not toml".into(), b"this is not [toml\n = = ]]\n".to_vec()),
+        (
+            "wrong type".into(),
+            b"name = 1\ndim = \"two\"\nl0 = [1]\n".to_vec(),
+        ),
+        ("only a table".into(), b"[tank]\nlength = 1.0\n".to_vec()),
+        ("nul bytes".into(), vec![0u8; 64]),
+    ];
+    for seed in 0..8 {
+        inputs.push((format!("random bytes {seed}"), bytes(seed, 300, false)));
+        inputs.push((format!("random text {seed}"), bytes(seed + 100, 300, true)));
+    }
+    for (what, data) in &inputs {
+        let file = s.path("garbage.toml");
+        std::fs::write(&file, data).unwrap();
+        let o = mps(
+            &[
+                "run",
+                file.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            &s.0,
+        );
+        assert_clean_failure(&o, what);
+        assert!(!out.exists(), "{what}: run folder created");
+    }
+}
+
+/// Every prefix of a valid case file (cut at 97 points) loads cleanly or fails with a message;
+/// `show` exercises the same loading and validation as `run` without starting a simulation.
+#[test]
+fn truncated_case_files_never_panic() {
+    let s = Scratch::new("truncated");
+    let full = shown_still_water(&s.0);
+    let file = s.path("cut.toml");
+    let step = (full.len() / 97).max(1);
+    for cut in (0..full.len()).step_by(step) {
+        let mut cut = cut;
+        while !full.is_char_boundary(cut) {
+            cut += 1;
+        }
+        std::fs::write(&file, &full[..cut]).unwrap();
+        let o = mps(&["show", file.to_str().unwrap()], &s.0);
+        let err = text(&o.stderr);
+        assert_ne!(
+            o.status.code(),
+            Some(PANIC_EXIT),
+            "cut at {cut}: panicked:\n{err}"
+        );
+        assert!(
+            o.status.code().is_some(),
+            "cut at {cut}: killed by a signal"
+        );
+        if !o.status.success() {
+            assert!(
+                err.contains("error"),
+                "cut at {cut}: failure without a message"
+            );
+        }
+    }
+}

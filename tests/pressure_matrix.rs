@@ -1,0 +1,193 @@
+//! The pressure Poisson matrix of a running still-water case is symmetric, and the
+//! Jacobi-preconditioned conjugate gradient agrees with the sparse Cholesky solve on it.
+
+use mps::case::{Case, preset};
+use mps::linsolve::{CsrMatrix, Solver, cholesky_solve, conjugate_gradient};
+use mps::method::{Scheme, SolverKind, SolverParams};
+use mps::pipeline::Simulation;
+
+/// Still water at l0 = 0.01 (2D: 50 x 11 fluid particles plus the tank), with the method
+/// of `scheme`.
+fn still_water(scheme: Scheme) -> Case {
+    let mut case = preset("still-water").expect("the still-water preset exists");
+    case.l0 = 0.01;
+    case.scheme = scheme;
+    case.method = scheme.params();
+    mps::case::validate(&case, "test still-water").expect("a valid case");
+    case
+}
+
+/// Simulation after a few steps, so that the matrix and source come from a moved state.
+fn advanced(scheme: Scheme, steps: usize) -> Simulation<2> {
+    let case = still_water(scheme);
+    let mut sim = Simulation::<2>::new(&case);
+    for _ in 0..steps {
+        let dt = sim.courant_dt();
+        sim.advance(dt).expect("still water advances");
+    }
+    sim
+}
+
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+fn residual(a: &CsrMatrix, b: &[f64], x: &[f64]) -> f64 {
+    let mut ax = vec![0.0; a.n];
+    a.mul(x, &mut ax);
+    let r: f64 = b
+        .iter()
+        .zip(&ax)
+        .map(|(b, q)| (b - q).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    r / b.iter().map(|v| v * v).sum::<f64>().sqrt()
+}
+
+fn check(scheme: Scheme) {
+    let sim = advanced(scheme, 5);
+    let a = &sim.pressure.matrix;
+    let b = &sim.pressure.rhs;
+    assert!(
+        a.n > 300,
+        "{scheme:?}: expected several hundred unknowns, found {}",
+        a.n
+    );
+    assert_eq!(b.len(), a.n);
+    assert!(max_abs(b) > 0.0, "{scheme:?}: zero source term");
+
+    // Symmetric by construction (a_ij = coef W(r_ij) both ways); only rounding may differ,
+    // and W(r_ij) is evaluated from the same distance both ways, so 1e-12 relative is ample.
+    let asym = a.asymmetry();
+    assert!(asym < 1e-12, "{scheme:?}: matrix asymmetry {asym:e}");
+
+    // exact solution
+    let mut x_direct = vec![0.0; a.n];
+    let rep = cholesky_solve(a, b, &mut x_direct).expect("the matrix is SPD");
+    assert!(
+        rep.residual < 1e-10,
+        "{scheme:?}: Cholesky residual {:e}",
+        rep.residual
+    );
+    let scale = max_abs(&x_direct);
+    assert!(scale > 0.0);
+
+    // CG to a relative residual 1e-12 from a zero start. The error is bounded by
+    // cond(A) * residual; the condition number of this Laplacian on ~60 x 12 particles is of
+    // order 1e3, so the solutions must agree to ~1e-9 relative: 1e-8 leaves a margin of 10.
+    let params = SolverParams {
+        kind: SolverKind::CgJacobi,
+        tolerance: 1e-12,
+        max_iterations: 20_000,
+    };
+    let mut x_cg = vec![0.0; a.n];
+    let rep = Solver::default()
+        .solve(&params, a, b, &mut x_cg)
+        .expect("CG converges");
+    assert!(
+        rep.residual <= 1e-12,
+        "{scheme:?}: CG reported residual {:e}",
+        rep.residual
+    );
+    let true_res = residual(a, b, &x_cg);
+    assert!(
+        true_res < 1e-11,
+        "{scheme:?}: CG true residual {true_res:e}"
+    );
+    let diff = x_cg
+        .iter()
+        .zip(&x_direct)
+        .fold(0.0f64, |m, (c, d)| m.max((c - d).abs()));
+    assert!(
+        diff / scale < 1e-8,
+        "{scheme:?}: max |x_cg - x_direct| / max |x_direct| = {:e} ({} CG iterations)",
+        diff / scale,
+        rep.iterations
+    );
+
+    eprintln!(
+        "{scheme:?}: {} unknowns, asymmetry {asym:e}, CG {} iterations, max |x_cg - x_direct| / max |x_direct| = {:e}",
+        a.n,
+        rep.iterations,
+        diff / scale
+    );
+
+    // the free function, warm-started from the direct solution, stays there
+    let mut x_warm = x_direct.clone();
+    let rep = conjugate_gradient(a, b, &mut x_warm, &params, &mut Default::default())
+        .expect("CG converges");
+    let diff = x_warm
+        .iter()
+        .zip(&x_direct)
+        .fold(0.0f64, |m, (c, d)| m.max((c - d).abs()));
+    assert!(
+        diff / scale < 1e-8,
+        "{scheme:?}: warm-started CG moved by {:e} in {} iterations",
+        diff / scale,
+        rep.iterations
+    );
+
+    // the Direct backend of Solver is the Cholesky solve
+    let mut x_backend = vec![0.0; a.n];
+    let direct = SolverParams {
+        kind: SolverKind::Direct,
+        ..params
+    };
+    Solver::default()
+        .solve(&direct, a, b, &mut x_backend)
+        .expect("direct solve");
+    assert_eq!(
+        x_backend, x_direct,
+        "{scheme:?}: Solver with kind Direct differs from cholesky_solve"
+    );
+}
+
+/// Default scheme: extrapolated wall pressure (every solid near fluid carries a row).
+#[test]
+fn default_scheme_matrix_is_symmetric_and_cg_matches_cholesky() {
+    check(Scheme::Default);
+}
+
+/// The paper's scheme: wall particles solved, dummies excluded.
+#[test]
+fn paper_scheme_matrix_is_symmetric_and_cg_matches_cholesky() {
+    check(Scheme::Paper);
+}
+
+/// Koshizuka's textbook scheme: quasi-compressibility adds rho kappa / dt^2 to the fluid diagonal.
+#[test]
+fn textbook_scheme_matrix_is_symmetric_and_cg_matches_cholesky() {
+    check(Scheme::Textbook);
+}
+
+/// The pressure stored on the particles after a step is the solution of the system left in
+/// the buffers (clamped at zero for fluid, the default), to the solver's tolerance: with the
+/// default CG tolerance 1e-8 relative residual and cond(A) ~ 1e3, 1e-4 relative to the largest
+/// pressure is a safe bound.
+#[test]
+fn particle_pressure_is_the_solution_of_the_system() {
+    let sim = advanced(Scheme::Default, 5);
+    let a = &sim.pressure.matrix;
+    let mut x = vec![0.0; a.n];
+    cholesky_solve(a, &sim.pressure.rhs, &mut x).expect("SPD");
+    let scale = max_abs(&x);
+    let p = &sim.particles;
+    for (u, &i) in sim.pressure.particle.iter().enumerate() {
+        let i = i as usize;
+        let want = if p.kind[i] == mps::particles::Kind::Fluid {
+            x[u].max(0.0)
+        } else {
+            x[u]
+        };
+        assert!(
+            (p.pressure[i] - want).abs() <= 1e-4 * scale,
+            "particle {i}: pressure {} vs solution {want} (scale {scale})",
+            p.pressure[i]
+        );
+    }
+    // every unknown is a non-surface carrier, and vice versa
+    for i in 0..p.len() {
+        let is_unknown = sim.pressure.unknown[i] != u32::MAX;
+        assert_eq!(is_unknown, p.carrier[i] && !p.surface[i], "particle {i}");
+    }
+}
