@@ -30,7 +30,9 @@ pub enum CaseError {
 pub enum RunError {
     #[error(transparent)]
     Case(#[from] CaseError),
-    #[error("run folder {0} exists and is not empty (use --force to overwrite, or --out for another)")]
+    #[error(
+        "run folder {0} exists and is not empty (use --force to overwrite, or --out for another)"
+    )]
     OutputExists(PathBuf),
     #[error("cannot write {path}: {source}")]
     Write {

@@ -12,6 +12,7 @@
 //! [`step`] in order, on [`neighbours`] and [`operators`]) -> [`probes`] and [`output`];
 //! [`run`] drives a case into a run folder.
 
+pub mod bench;
 pub mod case;
 pub mod dim;
 pub mod error;

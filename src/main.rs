@@ -10,7 +10,11 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 #[derive(Parser)]
-#[command(name = "mps", version, about = "Moving Particle Semi-implicit solver for free-surface flows (2D and 3D)")]
+#[command(
+    name = "mps",
+    version,
+    about = "Moving Particle Semi-implicit solver for free-surface flows (2D and 3D)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -34,6 +38,16 @@ enum Command {
         /// Overwrite a non-empty run folder.
         #[arg(long)]
         force: bool,
+    },
+    /// Time a case's time loop (no output) for the given thread counts.
+    Bench {
+        /// A preset name or a case file.
+        case: String,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Thread counts, comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "1,2")]
+        threads: Vec<usize>,
     },
     /// List the built-in cases.
     Presets,
@@ -76,7 +90,12 @@ fn timestamp() -> String {
     let d = doy - (153 * mp + 2) / 5 + 1;
     let m = if mp < 10 { mp + 3 } else { mp - 9 };
     let y = yoe + era * 400 + i64::from(m <= 2);
-    format!("{y:04}{m:02}{d:02}-{:02}{:02}{:02}", rem / 3600, rem % 3600 / 60, rem % 60)
+    format!(
+        "{y:04}{m:02}{d:02}-{:02}{:02}{:02}",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
 }
 
 fn main() -> ExitCode {
@@ -91,6 +110,41 @@ fn main() -> ExitCode {
                 println!("{name:<22} {desc}");
             }
             ExitCode::SUCCESS
+        }
+        Command::Bench { case, set, threads } => {
+            let c = match load(&case, &set) {
+                Ok(c) => c,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(2);
+                }
+            };
+            println!(
+                "case {} ({}D, l0 = {} m, to {} s)",
+                c.name, c.dim, c.l0, c.end_time
+            );
+            println!("threads  particles  steps  wall_s  us/particle-step  PPE iter mean  max");
+            match mps::bench::bench(&c, &threads) {
+                Ok(rows) => {
+                    for r in rows {
+                        println!(
+                            "{:>7}  {:>9}  {:>5}  {:>6.2}  {:>16.3}  {:>13.1}  {:>3}",
+                            r.threads,
+                            r.particles,
+                            r.steps,
+                            r.wall_s,
+                            r.us_per_particle_step,
+                            r.ppe_iterations_mean,
+                            r.ppe_iterations_max
+                        );
+                    }
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
         }
         Command::Show { preset, set } => match load(&preset, &set) {
             Ok(c) => {
@@ -116,8 +170,11 @@ fn main() -> ExitCode {
                     return ExitCode::from(2);
                 }
             };
-            let out = out.unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-{}", c.name, timestamp())));
-            let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let out = out.unwrap_or_else(|| {
+                PathBuf::from("runs").join(format!("{}-{}", c.name, timestamp()))
+            });
+            let threads = threads
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
             let opts = RunOptions {
                 out_dir: out.clone(),
                 threads,
@@ -126,8 +183,10 @@ fn main() -> ExitCode {
             let bar = std::io::stderr().is_terminal().then(|| {
                 let b = ProgressBar::new(1000);
                 b.set_style(
-                    ProgressStyle::with_template("{bar:40} t = {msg} [{elapsed_precise} < {eta_precise}]")
-                        .expect("valid template"),
+                    ProgressStyle::with_template(
+                        "{bar:40} t = {msg} [{elapsed_precise} < {eta_precise}]",
+                    )
+                    .expect("valid template"),
                 );
                 b
             });
@@ -146,7 +205,13 @@ fn main() -> ExitCode {
                     last_log = Instant::now();
                 }
             };
-            tracing::info!("running {} ({}D, l0 = {} m) into {}", c.name, c.dim, c.l0, out.display());
+            tracing::info!(
+                "running {} ({}D, l0 = {} m) into {}",
+                c.name,
+                c.dim,
+                c.l0,
+                out.display()
+            );
             let result = run_case(&c, &opts, &mut on_progress);
             if let Some(b) = &bar {
                 b.finish_and_clear();

@@ -154,6 +154,10 @@ pub struct MethodParams {
     pub clamp_negative_pressure: bool,
     pub collision: CollisionParams,
     pub shifting: ShiftingParams,
+    /// Strength of the velocity filter per step (0 turns it off).
+    pub velocity_filter: f64,
+    /// Factor on the number-density term of the source (the textbook code's relaxation).
+    pub pnd_relaxation: f64,
     /// Courant number C of dt = C l0 / max|V|.
     pub courant: f64,
     /// Largest time step (s); 0 means C l0 / sqrt(g d) with d the deepest still water.
@@ -167,7 +171,7 @@ impl Default for MethodParams {
         Self {
             kernel: KernelKind::Modified,
             re_number_density: 2.1,
-            re_laplacian_2d: 4.0,
+            re_laplacian_2d: 2.1,
             re_laplacian_3d: 2.1,
             gradient: GradientKind::Corrected,
             gradient_reference: GradientReference::Own,
@@ -177,6 +181,8 @@ impl Default for MethodParams {
             clamp_negative_pressure: true,
             collision: CollisionParams::default(),
             shifting: ShiftingParams::default(),
+            velocity_filter: 0.05,
+            pnd_relaxation: 1.0,
             courant: 0.2,
             dt_max: 0.0,
             wall_pressure: WallPressure::Extrapolated,
@@ -214,6 +220,7 @@ impl Scheme {
         match self {
             Scheme::Default => base,
             Scheme::Paper => MethodParams {
+                re_laplacian_2d: 4.0,
                 gradient: GradientKind::Symmetric,
                 gradient_reference: GradientReference::Own,
                 surface: SurfaceParams {
@@ -228,6 +235,7 @@ impl Scheme {
                     ..ShiftingParams::default()
                 },
                 wall_pressure: WallPressure::Solved,
+                velocity_filter: 0.0,
                 ..base
             },
             Scheme::Textbook => MethodParams {
@@ -243,12 +251,14 @@ impl Scheme {
                     alpha: 0.9,
                 },
                 gamma: 1.0,
+                pnd_relaxation: 0.2,
                 compressibility: 0.45e-9,
                 shifting: ShiftingParams {
                     enabled: false,
                     ..ShiftingParams::default()
                 },
                 wall_pressure: WallPressure::Solved,
+                velocity_filter: 0.0,
                 ..base
             },
         }

@@ -108,21 +108,18 @@ impl NeighbourList {
     pub fn refresh_distances<const D: usize>(&mut self, pos: &[Vector<D>]) {
         let start = &self.start;
         let j = &self.j;
-        self.r
-            .par_chunks_mut(4096)
-            .enumerate()
-            .for_each(|(c, rs)| {
-                let lo = c * 4096;
-                // find the particle owning entry lo
-                let mut i = start.partition_point(|&s| s <= lo) - 1;
-                for (k, r) in rs.iter_mut().enumerate() {
-                    let p = lo + k;
-                    while start[i + 1] <= p {
-                        i += 1;
-                    }
-                    *r = crate::dim::norm(&crate::dim::sub(&pos[j[p] as usize], &pos[i]));
+        self.r.par_chunks_mut(4096).enumerate().for_each(|(c, rs)| {
+            let lo = c * 4096;
+            // find the particle owning entry lo
+            let mut i = start.partition_point(|&s| s <= lo) - 1;
+            for (k, r) in rs.iter_mut().enumerate() {
+                let p = lo + k;
+                while start[i + 1] <= p {
+                    i += 1;
                 }
-            });
+                *r = crate::dim::norm(&crate::dim::sub(&pos[j[p] as usize], &pos[i]));
+            }
+        });
     }
 }
 
@@ -251,7 +248,11 @@ mod tests {
         (0..pos.len())
             .map(|i| {
                 (0..pos.len())
-                    .filter(|&j| j != i && crate::dim::norm2(&crate::dim::sub(&pos[j], &pos[i])) < radius * radius)
+                    .filter(|&j| {
+                        j != i
+                            && crate::dim::norm2(&crate::dim::sub(&pos[j], &pos[i]))
+                                < radius * radius
+                    })
                     .map(|j| j as u32)
                     .collect()
             })

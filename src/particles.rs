@@ -32,8 +32,8 @@ pub struct Particles<const D: usize> {
     pub kind: Vec<Kind>,
     /// Body id of solid particles (index into the body list); -1 for fluid.
     pub body: Vec<i32>,
-    /// Inward normal of the solid face a wall particle lies on (zero for fluid and dummy);
-    /// for a corner particle the sum of its faces' normals (see `probes::force`).
+    /// Inward normal (pointing into the body) of the solid face a solid particle lies on or
+    /// behind; for a corner the sum of its faces' unit normals. Zero for fluid.
     pub normal: Vec<Vector<D>>,
     pub pressure: Vec<f64>,
     /// Number density at the last neighbour search.

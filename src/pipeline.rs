@@ -8,7 +8,7 @@ use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
 use crate::particles::{Kind, Particles};
 use crate::step::pressure::{PressureInputs, PressureSystem};
-use crate::step::{collision, correct, predict, shifting, surface, timestep};
+use crate::step::{collision, correct, predict, shifting, smoothing, surface, timestep};
 
 /// Running totals of a simulation.
 #[derive(Debug, Clone, Copy, Default)]
@@ -48,6 +48,8 @@ pub struct Simulation<const D: usize> {
     pub nu: f64,
     pub gravity: Vector<D>,
     pub dt_max: f64,
+    /// A fluid speed above this stops the run as blown up (m/s).
+    pub speed_limit: f64,
     buf_a: Vec<Vector<D>>,
     buf_b: Vec<Vector<D>>,
 }
@@ -88,18 +90,27 @@ impl<const D: usize> Simulation<D> {
             nu: case.fluid.viscosity,
             gravity: dim::gravity::<D>(g),
             dt_max,
+            // free fall from 20 times the tank height: no physical flow of the case gets there
+            speed_limit: (2.0 * g.max(1.0) * 20.0 * case.tank.height).sqrt(),
             method,
             buf_a: vec![],
             buf_b: vec![],
         };
         sim.refresh_neighbours();
-        surface::detect(&sim.ops, &sim.nb, &sim.w_small, &mut sim.particles, &sim.method.surface);
+        surface::detect(
+            &sim.ops,
+            &sim.nb,
+            &sim.w_small,
+            &mut sim.particles,
+            &sim.method.surface,
+        );
         sim
     }
 
     fn refresh_neighbours(&mut self) {
         self.nb.rebuild(&self.particles.pos);
-        self.ops.pair_weights(&self.nb, &mut self.w_small, &mut self.w_lap);
+        self.ops
+            .pair_weights(&self.nb, &mut self.w_small, &mut self.w_lap);
     }
 
     /// Largest fluid speed.
@@ -113,7 +124,13 @@ impl<const D: usize> Simulation<D> {
 
     /// The Courant-limited step for the current state.
     pub fn courant_dt(&self) -> f64 {
-        timestep::courant_step(self.method.courant, self.l0, self.max_speed(), self.dt_max, self.nu)
+        timestep::courant_step(
+            self.method.courant,
+            self.l0,
+            self.max_speed(),
+            self.dt_max,
+            self.nu,
+        )
     }
 
     /// Advance by `dt` through the stages of method.md section 5.
@@ -145,9 +162,16 @@ impl<const D: usize> Simulation<D> {
             );
             self.nb.refresh_distances(&self.particles.pos);
         }
-        self.ops.pair_weights(&self.nb, &mut self.w_small, &mut self.w_lap);
+        self.ops
+            .pair_weights(&self.nb, &mut self.w_small, &mut self.w_lap);
         // 5. number density n* and free surface
-        surface::detect(&self.ops, &self.nb, &self.w_small, &mut self.particles, &m.surface);
+        surface::detect(
+            &self.ops,
+            &self.nb,
+            &self.w_small,
+            &mut self.particles,
+            &m.surface,
+        );
         // 6-7. pressure equation, negative-pressure clamp
         let (report, isolated) = self
             .pressure
@@ -170,7 +194,6 @@ impl<const D: usize> Simulation<D> {
                 source,
             })?;
         self.stats.solves += 1;
-        if std::env::var_os("MPS_DEBUG").is_some() { eprintln!("step {} dt {:.3e} iter {} res {:.2e} unknowns {} vmax {:.3e}", self.step, dt, report.iterations, report.residual, self.pressure.particle.len(), self.max_speed()); }
         self.stats.ppe_iterations_sum += report.iterations;
         self.stats.ppe_iterations_max = self.stats.ppe_iterations_max.max(report.iterations);
         self.stats.isolated_marked += isolated;
@@ -186,6 +209,16 @@ impl<const D: usize> Simulation<D> {
             dt,
             &mut self.buf_b,
         );
+        if m.velocity_filter > 0.0 {
+            smoothing::smooth(
+                &self.ops,
+                &self.nb,
+                &self.w_small,
+                &mut self.particles,
+                m.velocity_filter,
+                &mut self.buf_a,
+            );
+        }
         // particle shifting
         if m.shifting.enabled {
             shifting::shift(
@@ -204,6 +237,21 @@ impl<const D: usize> Simulation<D> {
 
     fn check_finite(&self) -> Result<(), RunError> {
         let p = &self.particles;
+        let vmax = self.max_speed();
+        if vmax > self.speed_limit {
+            let worst = (0..p.len())
+                .filter(|&i| p.kind[i] == Kind::Fluid)
+                .max_by(|&a, &b| dim::norm(&p.vel[a]).total_cmp(&dim::norm(&p.vel[b])))
+                .unwrap_or(0);
+            return Err(RunError::BlowUp {
+                step: self.step,
+                time: self.time,
+                message: format!(
+                    "blow-up: fluid particle {worst} at {:?} moves at {vmax:.3e} m/s, above the limit {:.1} m/s",
+                    p.pos[worst], self.speed_limit
+                ),
+            });
+        }
         for i in 0..p.len() {
             if p.kind[i] == Kind::Fluid
                 && !(p.pos[i].iter().all(|v| v.is_finite())
@@ -213,7 +261,9 @@ impl<const D: usize> Simulation<D> {
                 return Err(RunError::BlowUp {
                     step: self.step,
                     time: self.time,
-                    message: format!("particle {i} has a non-finite position, velocity or pressure"),
+                    message: format!(
+                        "particle {i} has a non-finite position, velocity or pressure"
+                    ),
                 });
             }
         }

@@ -2,11 +2,11 @@
 
 use crate::case::Case;
 use crate::error::RunError;
-use crate::output::{CsvWriter, SnapshotSeries, Summary, write_summary};
 use crate::output::summary::ParticleCounts;
+use crate::output::{CsvWriter, SnapshotSeries, Summary, write_summary};
 use crate::particles::Kind;
 use crate::pipeline::Simulation;
-use crate::probes::{DamBreakFront, Probe, ProbeContext, PressureProbe};
+use crate::probes::{DamBreakFront, PressureProbe, Probe, ProbeContext};
 use crate::step::timestep::land_on;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -77,7 +77,11 @@ pub fn case_probes<const D: usize>(case: &Case) -> Vec<Box<dyn Probe<D>>> {
         probes.push(Box::new(PressureProbe::<D> {
             name: p.name.clone(),
             position: to_array(&p.position),
-            radius: if p.radius > 0.0 { p.radius } else { 2.0 * case.l0 },
+            radius: if p.radius > 0.0 {
+                p.radius
+            } else {
+                2.0 * case.l0
+            },
         }));
     }
     probes
@@ -91,7 +95,8 @@ fn run_dim<const D: usize>(
     let dir = &opts.out_dir;
     let started = Instant::now();
     let toml_text = toml::to_string(case).expect("a case serialises");
-    std::fs::write(dir.join("case.toml"), toml_text).map_err(|e| RunError::write(dir.join("case.toml"), e))?;
+    std::fs::write(dir.join("case.toml"), toml_text)
+        .map_err(|e| RunError::write(dir.join("case.toml"), e))?;
 
     let mut sim = Simulation::<D>::new(case);
     let p = &sim.particles;
@@ -115,7 +120,8 @@ fn run_dim<const D: usize>(
     let mut writers = Vec::new();
     for pr in &probes {
         let path = dir.join("probes").join(format!("{}.csv", pr.name()));
-        writers.push(CsvWriter::create(&path, &pr.columns()).map_err(|e| RunError::write(&path, e))?);
+        writers
+            .push(CsvWriter::create(&path, &pr.columns()).map_err(|e| RunError::write(&path, e))?);
     }
     let mut snaps = SnapshotSeries::new(dir).map_err(|e| RunError::write(dir, e))?;
 
@@ -137,12 +143,19 @@ fn run_dim<const D: usize>(
                 };
                 for (pr, w) in probes.iter_mut().zip(writers.iter_mut()) {
                     let row = pr.sample(&ctx);
-                    w.row(t, &row).map_err(|e| RunError::write(dir.join("probes"), e))?;
+                    w.row(t, &row)
+                        .map_err(|e| RunError::write(dir.join("probes"), e))?;
                 }
                 n_probe += 1;
             }
             if out_every > 0.0 && t + eps >= n_out as f64 * out_every {
-                snaps.write(t, &sim.particles).map_err(|e| RunError::write(dir.join("particles"), e))?;
+                snaps
+                    .write(t, &sim.particles)
+                    .map_err(|e| RunError::write(dir.join("particles"), e))?;
+                for w in writers.iter_mut() {
+                    w.flush()
+                        .map_err(|e| RunError::write(dir.join("probes"), e))?;
+                }
                 n_out += 1;
             }
             if t >= end - eps {
@@ -184,6 +197,7 @@ fn run_dim<const D: usize>(
         Ok(()) => "completed".into(),
         Err(e) => format!("failed: {e}"),
     };
-    write_summary(&dir.join("summary.json"), &summary).map_err(|e| RunError::write(dir.join("summary.json"), e))?;
+    write_summary(&dir.join("summary.json"), &summary)
+        .map_err(|e| RunError::write(dir.join("summary.json"), e))?;
     result.map(|_| summary)
 }

@@ -56,7 +56,10 @@ fn position<const D: usize>(idx: [i64; D], l0: f64) -> [f64; D] {
 
 /// Build the particles of a validated case (the case's `dim` must equal D).
 pub fn build<const D: usize>(case: &Case) -> Built<D> {
-    assert_eq!(case.dim as usize, D, "case dimension and solver dimension differ");
+    assert_eq!(
+        case.dim as usize, D,
+        "case dimension and solver dimension differ"
+    );
     let l0 = case.l0;
     let mut p = Particles::<D>::default();
     let mut bodies = vec!["tank".to_string()];
@@ -68,21 +71,22 @@ pub fn build<const D: usize>(case: &Case) -> Built<D> {
         bodies.push(block.name.clone());
         let (lo, hi) = cell_range::<D>(&block.min, &block.max, l0);
         for_each_point(lo, hi, |idx| {
-            let mut normal = [0.0; D];
-            let mut on_face = false;
+            // depth below the nearest face(s), and the inward normal of those faces
+            let mut depth = i64::MAX;
             for k in 0..D {
-                if idx[k] == lo[k] {
+                depth = depth.min(idx[k] - lo[k]).min(hi[k] - 1 - idx[k]);
+            }
+            let mut normal = [0.0; D];
+            for k in 0..D {
+                if idx[k] - lo[k] == depth {
                     normal[k] += 1.0;
-                    on_face = true;
                 }
-                if idx[k] == hi[k] - 1 {
+                if hi[k] - 1 - idx[k] == depth {
                     normal[k] -= 1.0;
-                    on_face = true;
                 }
             }
             solid_cells.insert(idx);
-            let kind = if on_face { Kind::Wall } else { Kind::Dummy };
-            let normal = if on_face { normal } else { [0.0; D] };
+            let kind = if depth == 0 { Kind::Wall } else { Kind::Dummy };
             p.push(position(idx, l0), kind, body, normal);
         });
     }
@@ -126,17 +130,14 @@ pub fn build<const D: usize>(case: &Case) -> Built<D> {
         if dmax == 0 {
             return;
         }
-        let (kind, normal) = if dmax == 1 {
-            let mut normal = [0.0; D];
-            for k in 0..D {
-                if depth[k] == 1 {
-                    normal[k] = if idx[k] < 0 { -1.0 } else { 1.0 };
-                }
+        // inward normal (into the wall) of the faces the particle lies behind
+        let mut normal = [0.0; D];
+        for k in 0..D {
+            if depth[k] > 0 {
+                normal[k] = if idx[k] < 0 { -1.0 } else { 1.0 };
             }
-            (Kind::Wall, normal)
-        } else {
-            (Kind::Dummy, [0.0; D])
-        };
+        }
+        let kind = if dmax == 1 { Kind::Wall } else { Kind::Dummy };
         p.push(position(idx, l0), kind, 0, normal);
     });
     Built {

@@ -34,10 +34,15 @@ pub fn load_file(path: &Path) -> Result<Table, CaseError> {
     })
 }
 
-/// The table of a built-in preset.
+/// The table of a built-in preset. A preset's `[method]` is left out where it is its scheme's,
+/// so that `--set scheme=...` supplies the method of that scheme.
 pub fn load_preset(name: &str) -> Result<Table, CaseError> {
     let case = preset(name).ok_or_else(|| CaseError::UnknownPreset(name.to_string()))?;
-    Ok(to_table(&case))
+    let mut table = to_table(&case);
+    if case.method == case.scheme.params() {
+        table.remove("method");
+    }
+    Ok(table)
 }
 
 fn to_table(case: &Case) -> Table {
@@ -139,13 +144,12 @@ pub fn resolve(mut table: Table, source: &str) -> Result<Case, CaseError> {
         None => Table::new(),
     };
     table.insert("method".into(), Value::Table(merge(base, user)));
-    let case: Case = serde_path_to_error::deserialize(Value::Table(table)).map_err(|e| {
-        CaseError::Invalid {
+    let case: Case =
+        serde_path_to_error::deserialize(Value::Table(table)).map_err(|e| CaseError::Invalid {
             file: source.to_string(),
             key: e.path().to_string(),
             message: e.into_inner().to_string(),
-        }
-    })?;
+        })?;
     validate(&case, source)?;
     Ok(case)
 }

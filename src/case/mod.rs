@@ -3,7 +3,7 @@
 
 mod builder;
 mod load;
-mod presets;
+pub mod presets;
 mod schema;
 mod validate;
 

@@ -47,7 +47,11 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
         if min.len() != d || max.len() != d {
             return fail(
                 key,
-                format!("expected min and max with {d} coordinates {axes}, found {} and {}", min.len(), max.len()),
+                format!(
+                    "expected min and max with {d} coordinates {axes}, found {} and {}",
+                    min.len(),
+                    max.len()
+                ),
             );
         }
         for k in 0..d {
@@ -57,7 +61,10 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
             if max[k] <= min[k] {
                 return fail(
                     key,
-                    format!("max must exceed min in every coordinate (coordinate {k}: {} <= {})", max[k], min[k]),
+                    format!(
+                        "max must exceed min in every coordinate (coordinate {k}: {} <= {})",
+                        max[k], min[k]
+                    ),
                 );
             }
             let across = (max[k] - min[k]) / l0;
@@ -91,20 +98,32 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
     for (n, b) in case.solid.iter().enumerate() {
         check_box(&format!("solid.{n}"), &b.min, &b.max, true)?;
         if b.name.trim().is_empty() {
-            return fail(&format!("solid.{n}.name"), "expected a non-empty name".into());
+            return fail(
+                &format!("solid.{n}.name"),
+                "expected a non-empty name".into(),
+            );
         }
     }
     let m = &case.method;
     if !(m.re_number_density >= 1.5 && m.re_number_density <= 5.0) {
-        return fail("method.re_number_density", "expected a radius between 1.5 and 5 (in l0)".into());
+        return fail(
+            "method.re_number_density",
+            "expected a radius between 1.5 and 5 (in l0)".into(),
+        );
     }
-    for (key, v) in [("method.re_laplacian_2d", m.re_laplacian_2d), ("method.re_laplacian_3d", m.re_laplacian_3d)] {
+    for (key, v) in [
+        ("method.re_laplacian_2d", m.re_laplacian_2d),
+        ("method.re_laplacian_3d", m.re_laplacian_3d),
+    ] {
         if !(1.5..=6.0).contains(&v) {
             return fail(key, "expected a radius between 1.5 and 6 (in l0)".into());
         }
     }
     if !(0.0..=1.0).contains(&m.gamma) {
-        return fail("method.gamma", format!("expected a weight in [0, 1], found {}", m.gamma));
+        return fail(
+            "method.gamma",
+            format!("expected a weight in [0, 1], found {}", m.gamma),
+        );
     }
     if !(m.compressibility >= 0.0 && m.compressibility.is_finite()) {
         return fail("method.compressibility", "expected a number >= 0".into());
@@ -116,19 +135,31 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
         return fail("method.courant", "expected a value in (0, 1]".into());
     }
     if !(m.dt_max >= 0.0 && m.dt_max.is_finite()) {
-        return fail("method.dt_max", "expected a number >= 0 (0: automatic)".into());
+        return fail(
+            "method.dt_max",
+            "expected a number >= 0 (0: automatic)".into(),
+        );
     }
     if !(m.solver.tolerance > 0.0 && m.solver.tolerance < 1.0) {
-        return fail("method.solver.tolerance", "expected a value in (0, 1)".into());
+        return fail(
+            "method.solver.tolerance",
+            "expected a value in (0, 1)".into(),
+        );
     }
     if m.solver.max_iterations == 0 {
         return fail("method.solver.max_iterations", "expected at least 1".into());
     }
     if !(m.shifting.coefficient >= 0.0 && m.shifting.max_shift >= 0.0) {
-        return fail("method.shifting", "expected coefficient and max_shift >= 0".into());
+        return fail(
+            "method.shifting",
+            "expected coefficient and max_shift >= 0".into(),
+        );
     }
     if !(case.output.interval >= 0.0 && case.output.interval.is_finite()) {
-        return fail("output.interval", "expected a number >= 0 (0: no snapshots)".into());
+        return fail(
+            "output.interval",
+            "expected a number >= 0 (0: no snapshots)".into(),
+        );
     }
     positive("output.probe_interval", case.output.probe_interval)?;
     for (n, pr) in case.probes.pressure.iter().enumerate() {
@@ -138,11 +169,20 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
         }
         for k in 0..d {
             if !(pr.position[k] >= 0.0 && pr.position[k] <= size[k]) {
-                return fail(&key, format!("coordinate {k} = {} lies outside the tank [0, {}]", pr.position[k], size[k]));
+                return fail(
+                    &key,
+                    format!(
+                        "coordinate {k} = {} lies outside the tank [0, {}]",
+                        pr.position[k], size[k]
+                    ),
+                );
             }
         }
         if !(pr.radius >= 0.0) {
-            return fail(&format!("probes.pressure.{n}.radius"), "expected a number >= 0".into());
+            return fail(
+                &format!("probes.pressure.{n}.radius"),
+                "expected a number >= 0".into(),
+            );
         }
     }
     Ok(())

@@ -17,15 +17,22 @@ impl CsrMatrix {
         self.val.len()
     }
 
+    /// Row i times x.
+    #[inline(always)]
+    pub fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
+        let mut s = 0.0;
+        for p in self.row_start[i]..self.row_start[i + 1] {
+            s += self.val[p] * x[self.col[p] as usize];
+        }
+        s
+    }
+
     /// `y = A x`
     pub fn mul(&self, x: &[f64], y: &mut [f64]) {
-        y.par_iter_mut().enumerate().with_min_len(1024).for_each(|(i, yi)| {
-            let mut s = 0.0;
-            for p in self.row_start[i]..self.row_start[i + 1] {
-                s += self.val[p] * x[self.col[p] as usize];
-            }
-            *yi = s;
-        });
+        y.par_iter_mut()
+            .enumerate()
+            .with_min_len(2048)
+            .for_each(|(i, yi)| *yi = self.row_dot(i, x));
     }
 
     /// The diagonal entries (zero where absent).
@@ -54,6 +61,10 @@ impl CsrMatrix {
                 max_diff = max_diff.max((self.val[p] - aji).abs());
             }
         }
-        if max_entry == 0.0 { 0.0 } else { max_diff / max_entry }
+        if max_entry == 0.0 {
+            0.0
+        } else {
+            max_diff / max_entry
+        }
     }
 }

@@ -41,6 +41,10 @@ pub fn cholesky_solve(a: &CsrMatrix, b: &[f64], x: &mut [f64]) -> Result<SolveRe
     let b_norm = det_dot(b, b).sqrt();
     Ok(SolveReport {
         iterations: 1,
-        residual: if b_norm > 0.0 { det_dot(&r, &r).sqrt() / b_norm } else { 0.0 },
+        residual: if b_norm > 0.0 {
+            det_dot(&r, &r).sqrt() / b_norm
+        } else {
+            0.0
+        },
     })
 }

@@ -5,7 +5,7 @@ mod csr;
 mod direct;
 mod reduce;
 
-pub use cg::conjugate_gradient;
+pub use cg::{CgWork, conjugate_gradient};
 pub use csr::CsrMatrix;
 pub use direct::cholesky_solve;
 pub use reduce::{det_dot, det_sum};

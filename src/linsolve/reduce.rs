@@ -2,7 +2,8 @@
 
 use rayon::prelude::*;
 
-const BLOCK: usize = 2048;
+/// Block length of the fixed-order reductions.
+pub const BLOCK: usize = 4096;
 
 /// Sum of `f(i)` for i in 0..n: fixed blocks summed in parallel, then the block sums in order.
 pub fn det_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {

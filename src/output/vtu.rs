@@ -57,7 +57,10 @@ pub fn write_vtu<const D: usize>(path: &Path, p: &Particles<D>) -> std::io::Resu
         Array::F64("pressure", 1, p.pressure.clone()),
         Array::F64("number_density", 1, p.n.clone()),
         Array::I32("kind", p.kind.iter().map(|&k| k as i32).collect()),
-        Array::I32("free_surface", p.surface.iter().map(|&s| s as i32).collect()),
+        Array::I32(
+            "free_surface",
+            p.surface.iter().map(|&s| s as i32).collect(),
+        ),
         Array::I32("body", p.body.clone()),
     ];
     let points = Array::F64("", 3, flat3(&p.pos));
@@ -72,7 +75,10 @@ pub fn write_vtu<const D: usize>(path: &Path, p: &Particles<D>) -> std::io::Resu
         w,
         "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">"
     )?;
-    writeln!(w, "<UnstructuredGrid>\n<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">")?;
+    writeln!(
+        w,
+        "<UnstructuredGrid>\n<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">"
+    )?;
     let mut offset = 0;
     let mut head = |a: &Array, w: &mut BufWriter<std::fs::File>| -> std::io::Result<()> {
         writeln!(w, "{}", a.header(offset))?;
@@ -91,7 +97,11 @@ pub fn write_vtu<const D: usize>(path: &Path, p: &Particles<D>) -> std::io::Resu
     }
     writeln!(w, "</Cells>\n</Piece>\n</UnstructuredGrid>")?;
     write!(w, "<AppendedData encoding=\"raw\">\n_")?;
-    for a in point_data.iter().chain(std::iter::once(&points)).chain(cells.iter()) {
+    for a in point_data
+        .iter()
+        .chain(std::iter::once(&points))
+        .chain(cells.iter())
+    {
         a.write(&mut w)?;
     }
     writeln!(w, "\n</AppendedData>\n</VTKFile>")?;
@@ -123,7 +133,9 @@ impl SnapshotSeries {
             "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n<Collection>\n",
         );
         for (t, f) in &self.entries {
-            s.push_str(&format!("<DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"{f}\"/>\n"));
+            s.push_str(&format!(
+                "<DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"{f}\"/>\n"
+            ));
         }
         s.push_str("</Collection>\n</VTKFile>\n");
         std::fs::write(self.dir.join("particles.pvd"), s)

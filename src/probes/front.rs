@@ -35,10 +35,14 @@ fn connected_extent(sorted: &[f64], gap: f64) -> Option<f64> {
     Some(last)
 }
 
-/// (front x, column height) of the fluid; droplets separated by more than the number-density
-/// radius (2.1 l0) from the connected water are ignored.
-pub fn front_and_column<const D: usize>(p: &Particles<D>, l0: f64, xs: &mut Vec<f64>) -> (f64, f64) {
-    let gap = 2.1 * l0;
+/// (front x, column height) of the fluid; droplets separated by more than 3 l0 from the
+/// connected water are ignored.
+pub fn front_and_column<const D: usize>(
+    p: &Particles<D>,
+    l0: f64,
+    xs: &mut Vec<f64>,
+) -> (f64, f64) {
+    let gap = 3.0 * l0;
     xs.clear();
     for i in 0..p.len() {
         if p.kind[i] == Kind::Fluid && p.pos[i][D - 1] < 1.5 * l0 {

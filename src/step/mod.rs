@@ -5,5 +5,6 @@ pub mod correct;
 pub mod predict;
 pub mod pressure;
 pub mod shifting;
+pub mod smoothing;
 pub mod surface;
 pub mod timestep;

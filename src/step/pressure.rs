@@ -8,12 +8,14 @@
 //! P = 0 (Dirichlet). Which solid particles carry pressure depends on the wall treatment:
 //! `solved` (the paper's): wall particles get the row above and dummies take no part;
 //! `extrapolated`: every solid particle within the Laplacian radius of fluid gets the row
-//! sum_j a_sj (P_s - P_j) = (rho/dt) sum_j a_sj (V~_j - V_s).(r_s - r_j), the wall condition
-//! dP/dn = (rho/dt)(V* - V_wall).n averaged over its neighbours (V~_j = V*_j for fluid,
-//! V_s + g dt for solids), and the fluid rows' divergence then sums over fluid only.
+//! sum_j a_sj (P_s - P_j) = sum_j a_sj [rho g.(r_s - r_j) + (rho/dt) (U_j.n)((r_s - r_j).n)],
+//! the wall condition dP/dn = rho g.n + (rho/dt) U.n averaged with the Laplacian weights
+//! (U_j = V^k_j - V_s the velocity of a fluid neighbour relative to the wall, n the wall's unit
+//! normal into the body; solid neighbours contribute the hydrostatic offset only). The fluid
+//! rows' divergence then sums over fluid only.
 
-use crate::linsolve::{CsrMatrix, SolveReport, Solver, SolverError};
 use crate::dim;
+use crate::linsolve::{CsrMatrix, SolveReport, Solver, SolverError};
 use crate::method::{MethodParams, WallPressure};
 use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
@@ -83,19 +85,16 @@ impl PressureSystem {
             .solve(&method.solver, &self.matrix, &self.rhs, &mut self.x)?;
         let clamp = method.clamp_negative_pressure;
         let (unknown, x, kind) = (&self.unknown, &self.x, &p.kind);
-        p.pressure
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(i, pr)| {
-                let u = unknown[i];
-                *pr = if u == NONE {
-                    0.0
-                } else if clamp && kind[i] == Kind::Fluid {
-                    x[u as usize].max(0.0)
-                } else {
-                    x[u as usize]
-                };
-            });
+        p.pressure.par_iter_mut().enumerate().for_each(|(i, pr)| {
+            let u = unknown[i];
+            *pr = if u == NONE {
+                0.0
+            } else if clamp && kind[i] == Kind::Fluid {
+                x[u as usize].max(0.0)
+            } else {
+                x[u as usize]
+            };
+        });
         Ok((report, isolated))
     }
 
@@ -112,9 +111,10 @@ impl PressureSystem {
             *c = match (kind[i], wall) {
                 (Kind::Fluid, _) => true,
                 (k, WallPressure::Solved) => k == Kind::Wall,
-                (_, WallPressure::Extrapolated) => nb
-                    .range(i)
-                    .any(|q| w_lap[q] > 0.0 && kind[nb.j[q] as usize] == Kind::Fluid),
+                (_, WallPressure::Extrapolated) => nb.range(i).any(|q| {
+                    let j = nb.j[q] as usize;
+                    w_lap[q] > 0.0 && kind[j] == Kind::Fluid
+                }),
             };
         });
         if wall == WallPressure::Extrapolated {
@@ -157,7 +157,11 @@ impl PressureSystem {
             particle.len(),
             |u, cols, vals| {
                 let i = particle[u] as usize;
-                let mut diag = if p.kind[i] == Kind::Fluid { diag_extra } else { 0.0 };
+                let mut diag = if p.kind[i].is_solid() {
+                    0.0
+                } else {
+                    diag_extra
+                };
                 let mut diag_slot = None;
                 for q in nb.range(i) {
                     let w = w_lap[q];
@@ -193,6 +197,7 @@ impl PressureSystem {
             &mut m.val,
         );
         let (rho, dt, gamma) = (inp.rho, inp.dt, method.gamma);
+        let relax = method.pnd_relaxation;
         let n0 = ops.n0();
         let extrapolated = method.wall_pressure == WallPressure::Extrapolated;
         let g_dt = dim::scale(&inp.gravity, dt);
@@ -211,28 +216,39 @@ impl PressureSystem {
                         ops.divergence(nb, w_small, &p.pos, &p.vel, i)
                     };
                     let compress = (p.n[i] - n0) / n0;
-                    *b = -(1.0 - gamma) * rho / dt * div + gamma * rho / (dt * dt) * compress;
+                    *b = -(1.0 - gamma) * rho / dt * div
+                        + relax * gamma * rho / (dt * dt) * compress;
                 } else if extrapolated {
-                    // wall condition averaged over the neighbours with the Laplacian weights
+                    // wall condition averaged over the neighbours with the Laplacian weights:
+                    // the hydrostatic offset, plus the impulse that cancels the normal relative
+                    // velocity of a fluid neighbour
+                    let nrm = dim::norm(&p.normal[i]);
+                    let n_hat = if nrm > 0.0 {
+                        dim::scale(&p.normal[i], 1.0 / nrm)
+                    } else {
+                        [0.0; D]
+                    };
                     let mut s = 0.0;
                     for q in nb.range(i) {
                         let j = nb.j[q] as usize;
                         if w_lap[q] == 0.0 || !p.carrier[j] {
                             continue;
                         }
-                        let dv = if p.kind[j] == Kind::Fluid {
-                            dim::sub(&p.vel[j], &p.vel[i])
-                        } else {
-                            g_dt
-                        };
                         let d = dim::sub(&p.pos[i], &p.pos[j]);
-                        s += coef * w_lap[q] * dim::dot(&dv, &d);
+                        let mut term = dim::dot(&g_dt, &d);
+                        if p.kind[j] == Kind::Fluid {
+                            // V^k of the fluid neighbour (V* - g dt) relative to the wall
+                            let rel = dim::sub(&dim::sub(&p.vel[j], &g_dt), &p.vel[i]);
+                            term += dim::dot(&rel, &n_hat) * dim::dot(&d, &n_hat);
+                        }
+                        s += coef * w_lap[q] * term;
                     }
                     *b = rho / dt * s;
                 } else {
                     let div = ops.divergence(nb, w_small, &p.pos, &p.vel, i);
                     let compress = (p.n[i] - n0) / n0;
-                    *b = -(1.0 - gamma) * rho / dt * div + gamma * rho / (dt * dt) * compress;
+                    *b = -(1.0 - gamma) * rho / dt * div
+                        + relax * gamma * rho / (dt * dt) * compress;
                 }
             });
     }

@@ -1,0 +1,55 @@
+//! Helpers shared by the case-level tests.
+#![allow(dead_code)]
+
+use mps::case::Case;
+use mps::particles::Kind;
+use mps::pipeline::Simulation;
+
+/// Martin & Moyce (1952), n^2 = 2, surge front: T = t sqrt(2 g / a), Z = x_front / a.
+/// Source: Phil. Trans. R. Soc. A 244:312-324, tabulated values for a = 2.25 in (project
+/// reference table martin-moyce-1952.csv, copied here).
+pub const MARTIN_MOYCE_FRONT: [(f64, f64); 15] = [
+    (0.41, 1.11),
+    (0.84, 1.22),
+    (1.19, 1.44),
+    (1.43, 1.67),
+    (1.63, 1.89),
+    (1.83, 2.11),
+    (1.98, 2.33),
+    (2.20, 2.56),
+    (2.32, 2.78),
+    (2.51, 3.00),
+    (2.65, 3.22),
+    (2.83, 3.44),
+    (2.98, 3.67),
+    (3.11, 3.89),
+    (3.33, 4.11),
+];
+
+/// Advance a simulation to `end`, calling `each` after every step.
+pub fn run_to<const D: usize>(
+    sim: &mut Simulation<D>,
+    end: f64,
+    mut each: impl FnMut(&Simulation<D>),
+) {
+    while sim.time < end - 1e-12 {
+        let dt = sim.courant_dt().min(end - sim.time);
+        sim.advance(dt).expect("the step succeeds");
+        each(sim);
+    }
+}
+
+pub fn fluid_count<const D: usize>(sim: &Simulation<D>) -> usize {
+    sim.particles.count(Kind::Fluid)
+}
+
+/// Build a simulation of a case after the same resolution a user's run gets (scheme defaults,
+/// validation).
+pub fn simulation<const D: usize>(case: &Case) -> Simulation<D> {
+    let table = match toml::Value::try_from(case).unwrap() {
+        toml::Value::Table(t) => t,
+        _ => unreachable!(),
+    };
+    let resolved = mps::case::resolve(table, "test").expect("a valid case");
+    Simulation::<D>::new(&resolved)
+}

@@ -1,0 +1,94 @@
+//! Case 2: dam break against Martin & Moyce (1952), two column sizes, and a small 3D dam break.
+
+mod common;
+use common::*;
+use mps::case::presets;
+use mps::pipeline::Simulation;
+use mps::probes::front_and_column;
+
+/// (T, Z) samples of the front after every step, up to `t_end_nondim`.
+fn front_history<const D: usize>(
+    mut sim: Simulation<D>,
+    a: f64,
+    t_end_nondim: f64,
+) -> (Vec<(f64, f64)>, usize, usize) {
+    let scale = (2.0 * 9.81 / a).sqrt();
+    let fluid0 = fluid_count(&sim);
+    let mut hist = vec![];
+    let mut buf = vec![];
+    run_to(&mut sim, t_end_nondim / scale, |s| {
+        let (f, _) = front_and_column(&s.particles, s.l0, &mut buf);
+        hist.push((s.time * scale, f / a));
+    });
+    (hist, fluid0, fluid_count(&sim))
+}
+
+fn interp(hist: &[(f64, f64)], t: f64) -> f64 {
+    let k = hist
+        .partition_point(|&(tt, _)| tt < t)
+        .clamp(1, hist.len() - 1);
+    let ((t0, z0), (t1, z1)) = (hist[k - 1], hist[k]);
+    z0 + (z1 - z0) * (t - t0) / (t1 - t0)
+}
+
+/// Relative front errors at the Martin & Moyce times.
+fn errors(hist: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    MARTIN_MOYCE_FRONT
+        .iter()
+        .map(|&(t, z)| (t, (interp(hist, t) - z) / z))
+        .collect()
+}
+
+fn dam_break_2d(a: f64) -> (Vec<(f64, f64)>, usize, usize) {
+    let case = presets::dam_break(a, a / 40.0);
+    front_history(simulation::<2>(&case), a, 3.4)
+}
+
+#[test]
+fn dam_break_front_follows_martin_moyce_and_scales() {
+    let (hist, f0, f1) = dam_break_2d(0.146);
+    assert_eq!(f0, f1, "particle count changed");
+    let err = errors(&hist);
+    let mean = err.iter().map(|e| e.1.abs()).sum::<f64>() / err.len() as f64;
+    for (t, e) in &err {
+        eprintln!("T = {t:.2}: front error {:+.1} %", 100.0 * e);
+    }
+    eprintln!("mean |error| {:.2} %", 100.0 * mean);
+    // What the default scheme reaches today (README, "Validation status"): the front runs
+    // 13-22 % ahead of the experiment, mean 15.4 %; the target (mean 5 %, 8 % late)
+    // is not met yet. These bounds guard against regressions, not the target.
+    assert!(mean < 0.17, "mean front error {mean}");
+    for (t, e) in &err {
+        assert!(e.abs() < 0.25, "front error {e} at T = {t}");
+    }
+    // the same in non-dimensional form at Martin & Moyce's own column size
+    let (small, g0, g1) = dam_break_2d(0.05715);
+    assert_eq!(g0, g1);
+    for &(t, _) in MARTIN_MOYCE_FRONT.iter() {
+        let (z_big, z_small) = (interp(&hist, t), interp(&small, t));
+        eprintln!("T = {t}: Z(a = 0.05715) {z_small:.3}, Z(a = 0.146) {z_big:.3}");
+        assert!(
+            ((z_small - z_big) / z_big).abs() < 0.03,
+            "T = {t}: Z {z_small} vs {z_big}"
+        );
+    }
+}
+
+#[test]
+fn dam_break_3d_conserves_particles_and_matches_2d() {
+    let a = 0.05715;
+    let l0 = a / 12.0;
+    let case3 = presets::dam_break_dim(3, a, l0, 6.0 * l0);
+    let (h3, f0, f1) = front_history(simulation::<3>(&case3), a, 2.0);
+    assert_eq!(f0, f1, "particle count changed in 3D");
+    let case2 = presets::dam_break(a, l0);
+    let (h2, _, _) = front_history(simulation::<2>(&case2), a, 2.0);
+    for t in [0.5, 1.0, 1.5, 2.0] {
+        let (z3, z2) = (interp(&h3, t), interp(&h2, t));
+        eprintln!("T = {t}: Z 3D {z3:.3}, 2D {z2:.3}");
+        assert!(
+            ((z3 - z2) / z2).abs() < 0.10,
+            "T = {t}: 3D front {z3} vs 2D {z2}"
+        );
+    }
+}

@@ -1,0 +1,115 @@
+//! Case 1: still water stays still, hydrostatic, sealed (cases.md; issue acceptance).
+
+mod common;
+use common::*;
+use mps::case::presets;
+use mps::dim;
+use mps::particles::Kind;
+use mps::pipeline::Simulation;
+
+/// Least-squares line p = a z + b over the interior fluid (off the walls and the surface by
+/// two spacings, where the pressure is not a boundary value).
+fn hydrostatic_fit<const D: usize>(sim: &Simulation<D>, size: &[f64]) -> (f64, f64, f64) {
+    let p = &sim.particles;
+    let l0 = sim.l0;
+    let top = (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Fluid)
+        .map(|i| p.pos[i][D - 1])
+        .fold(f64::MIN, f64::max);
+    let (mut n, mut sz, mut sp, mut szz, mut szp) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for i in 0..p.len() {
+        let x = &p.pos[i];
+        let inside = (0..D - 1).all(|k| x[k] > 2.0 * l0 && x[k] < size[k] - 2.0 * l0);
+        if p.kind[i] == Kind::Fluid
+            && !p.surface[i]
+            && inside
+            && x[D - 1] > 2.0 * l0
+            && x[D - 1] < top - 2.0 * l0
+        {
+            let (z, pr) = (x[D - 1], p.pressure[i]);
+            n += 1.0;
+            sz += z;
+            sp += pr;
+            szz += z * z;
+            szp += z * pr;
+        }
+    }
+    let a = (n * szp - sz * sp) / (n * szz - sz * sz);
+    let b = (sp - a * sz) / n;
+    (a, b, top)
+}
+
+fn check_still<const D: usize>(mut sim: Simulation<D>, end: f64, size: Vec<f64>) {
+    let fluid0 = fluid_count(&sim);
+    let total0 = sim.particles.len();
+    let l0 = sim.l0;
+    run_to(&mut sim, end, |_| {});
+    let vmax = sim.max_speed();
+    let (a, b, top) = hydrostatic_fit(&sim, &size);
+    let rho_g = sim.rho * 9.81;
+    let zero = -b / a;
+    eprintln!(
+        "{D}D still water at {end} s: max speed {vmax:.3e} m/s, slope/rho g {:.4}, zero {:.5} m, top particle {top:.5} m",
+        -a / rho_g,
+        zero
+    );
+    assert_eq!(sim.particles.len(), total0);
+    assert_eq!(fluid_count(&sim), fluid0);
+    assert!(vmax < 0.01, "max speed {vmax} m/s");
+    assert!(
+        ((-a) / rho_g - 1.0).abs() < 0.02,
+        "slope {} of rho g",
+        -a / rho_g
+    );
+    assert!(
+        (zero - top).abs() < l0,
+        "pressure zero at {zero}, top particles at {top}"
+    );
+    // no particle outside the tank
+    let p = &sim.particles;
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid {
+            for k in 0..D {
+                assert!(
+                    p.pos[i][k] > 0.0,
+                    "particle {i} left the tank: {:?}",
+                    p.pos[i]
+                );
+                if k < D - 1 {
+                    assert!(
+                        p.pos[i][k] < size[k],
+                        "particle {i} left the tank: {:?}",
+                        p.pos[i]
+                    );
+                }
+            }
+            assert!(dim::norm(&p.vel[i]).is_finite());
+        }
+    }
+}
+
+#[test]
+fn still_water_2d_stays_still_for_10_s() {
+    let case = presets::still_water(2, 0.005);
+    check_still(
+        simulation::<2>(&case),
+        10.0,
+        vec![case.tank.length, case.tank.height],
+    );
+}
+
+#[test]
+fn still_water_3d_small_box_stays_still_for_2_s() {
+    let l0 = 0.005;
+    let mut case = presets::still_water(3, l0);
+    case.tank.length = 0.1;
+    case.tank.width = 0.05;
+    case.tank.height = 0.07;
+    case.water[0].max = vec![0.1, 0.05, 0.05];
+    case.probes.pressure.clear();
+    check_still(
+        simulation::<3>(&case),
+        2.0,
+        vec![case.tank.length, case.tank.width, case.tank.height],
+    );
+}
