@@ -12,6 +12,9 @@
 //! [`step`] in order, on [`neighbours`] and [`operators`]) -> [`probes`] and [`output`];
 //! [`run`] drives a case into a run folder.
 
+// Loops over the D components of fixed-size vectors read best with an index.
+#![allow(clippy::needless_range_loop)]
+
 pub mod bench;
 pub mod case;
 pub mod dim;

@@ -35,6 +35,14 @@ pub struct SurfaceParams {
     pub f_test: bool,
     /// alpha of the |F| test, relative to |F|0 of a flat surface.
     pub alpha: f64,
+    /// Confirm a candidate (n* < beta n0) by its surface vector: it is surface only if
+    /// |F| > confirm_alpha |F|0 or n* < confirm_beta n0. Keeps a slightly thinned interior
+    /// particle (a symmetric deficit, small |F|) from becoming a P = 0 hole.
+    pub confirm: bool,
+    /// |F| threshold of the confirmation, relative to |F|0.
+    pub confirm_alpha: f64,
+    /// n* / n0 below which a candidate is surface without the |F| check.
+    pub confirm_beta: f64,
 }
 
 impl Default for SurfaceParams {
@@ -43,6 +51,9 @@ impl Default for SurfaceParams {
             beta: 0.97,
             f_test: false,
             alpha: 0.9,
+            confirm: false,
+            confirm_alpha: 0.2,
+            confirm_beta: 0.9,
         }
     }
 }
@@ -227,6 +238,8 @@ impl Scheme {
                     beta: 0.8,
                     f_test: true,
                     alpha: 0.9,
+                    confirm: false,
+                    ..SurfaceParams::default()
                 },
                 gamma: 0.01,
                 compressibility: 0.0,
@@ -249,6 +262,8 @@ impl Scheme {
                     beta: 0.97,
                     f_test: false,
                     alpha: 0.9,
+                    confirm: false,
+                    ..SurfaceParams::default()
                 },
                 gamma: 1.0,
                 pnd_relaxation: 0.2,

@@ -135,6 +135,17 @@ impl<const D: usize> Simulation<D> {
 
     /// Advance by `dt` through the stages of method.md section 5.
     pub fn advance(&mut self, dt: f64) -> Result<(), RunError> {
+        // the number-density source scales as 1/dt^2: a sliver step would kick the particles
+        let floor = 1e-3 * self.courant_dt();
+        if dt.is_nan() || dt < floor {
+            return Err(RunError::BlowUp {
+                step: self.step,
+                time: self.time,
+                message: format!(
+                    "time step {dt:.3e} s below the floor {floor:.3e} s (1e-3 of the Courant step)"
+                ),
+            });
+        }
         let m = &self.method;
         // 1. explicit part: viscosity and gravity, r*
         predict::predict(

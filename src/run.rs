@@ -170,7 +170,7 @@ fn run_dim<const D: usize>(
             if (sim.time - target).abs() <= eps {
                 sim.time = target;
             }
-            if sim.step % 20 == 0 || sim.time >= end - eps {
+            if sim.step.is_multiple_of(20) || sim.time >= end - eps {
                 progress(&Progress {
                     time: sim.time,
                     end_time: end,

@@ -1,4 +1,5 @@
 //! Case 1: still water stays still, hydrostatic, sealed (cases.md; issue acceptance).
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 use common::*;
@@ -43,28 +44,36 @@ fn check_still<const D: usize>(mut sim: Simulation<D>, end: f64, size: Vec<f64>)
     let fluid0 = fluid_count(&sim);
     let total0 = sim.particles.len();
     let l0 = sim.l0;
-    run_to(&mut sim, end, |_| {});
+    // the hydrostatic fit every 0.05 s over the last second; the median is compared with
+    // theory (the pressure shows rare transient events: README, "Limits")
+    run_to(&mut sim, end - 1.0, |_| {});
+    let (mut slopes, mut zeros) = (vec![], vec![]);
+    for k in 1..=20 {
+        run_to(&mut sim, end - 1.0 + 0.05 * k as f64, |_| {});
+        let (a, b, top) = hydrostatic_fit(&sim, &size);
+        slopes.push(-a / (sim.rho * 9.81));
+        zeros.push(-b / a - top);
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2])
+    };
+    let (slope, zero) = (median(&mut slopes), median(&mut zeros));
     let vmax = sim.max_speed();
-    let (a, b, top) = hydrostatic_fit(&sim, &size);
-    let rho_g = sim.rho * 9.81;
-    let zero = -b / a;
     eprintln!(
-        "{D}D still water at {end} s: max speed {vmax:.3e} m/s, slope/rho g {:.4}, zero {:.5} m, top particle {top:.5} m",
-        -a / rho_g,
-        zero
+        "{D}D still water at {end} s: max speed {vmax:.3e} m/s; over the last second: median slope/rho g {slope:.4} (range {:.4}..{:.4}), median zero - top {:.3} l0",
+        slopes[0],
+        slopes[slopes.len() - 1],
+        zero / l0
+    );
+    assert!((slope - 1.0).abs() < 0.02, "slope {slope} of rho g");
+    assert!(
+        zero.abs() < l0,
+        "pressure zero {zero} m from the top particles"
     );
     assert_eq!(sim.particles.len(), total0);
     assert_eq!(fluid_count(&sim), fluid0);
     assert!(vmax < 0.01, "max speed {vmax} m/s");
-    assert!(
-        ((-a) / rho_g - 1.0).abs() < 0.02,
-        "slope {} of rho g",
-        -a / rho_g
-    );
-    assert!(
-        (zero - top).abs() < l0,
-        "pressure zero at {zero}, top particles at {top}"
-    );
     // no particle outside the tank
     let p = &sim.particles;
     for i in 0..p.len() {

@@ -178,7 +178,7 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
                 );
             }
         }
-        if !(pr.radius >= 0.0) {
+        if pr.radius.is_nan() || pr.radius < 0.0 {
             return fail(
                 &format!("probes.pressure.{n}.radius"),
                 "expected a number >= 0".into(),

@@ -51,7 +51,7 @@ impl Array<'_> {
 /// Write one snapshot of all particles (2D positions are written as (x, 0, z)).
 pub fn write_vtu<const D: usize>(path: &Path, p: &Particles<D>) -> std::io::Result<()> {
     let n = p.len();
-    let flat3 = |v: &[[f64; D]]| -> Vec<f64> { v.iter().flat_map(|x| to_3d(x)).collect() };
+    let flat3 = |v: &[[f64; D]]| -> Vec<f64> { v.iter().flat_map(to_3d).collect() };
     let point_data = [
         Array::F64("velocity", 3, flat3(&p.vel)),
         Array::F64("pressure", 1, p.pressure.clone()),

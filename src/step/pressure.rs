@@ -53,6 +53,7 @@ impl PressureSystem {
     /// Assemble, solve and write the pressure of every particle (zero for surface and dummy).
     /// Returns the solver's report and the number of particles of isolated clusters that were
     /// set to the surface.
+    #[allow(clippy::too_many_arguments)]
     pub fn solve<const D: usize>(
         &mut self,
         ops: &Operators<D>,

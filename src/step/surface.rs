@@ -1,4 +1,5 @@
-//! Free-surface detection (Eq. 10-11): n* < beta n0, optionally |F| > alpha |F|0.
+//! Free-surface detection (Eq. 10-11): n* < beta n0, optionally |F| > alpha |F|0, or a
+//! candidate n* < beta n0 confirmed by its surface vector.
 
 use crate::dim;
 use crate::method::SurfaceParams;
@@ -17,6 +18,7 @@ pub fn detect<const D: usize>(
 ) {
     let n0 = ops.n0();
     let f_limit = params.alpha * ops.small_c.flat_surface_f;
+    let confirm_limit = params.confirm_alpha * ops.small_c.flat_surface_f;
     let (pos, kind) = (&p.pos, &p.kind);
     p.n.par_iter_mut()
         .zip(p.surface.par_iter_mut())
@@ -24,10 +26,15 @@ pub fn detect<const D: usize>(
         .with_min_len(256)
         .for_each(|(i, (n, s))| {
             *n = ops.number_density(nb, w_small, i);
-            *s = kind[i] != Kind::Dummy
-                && (*n < params.beta * n0
-                    || (params.f_test
-                        && dim::norm(&ops.surface_vector(nb, w_small, pos, i)) > f_limit));
+            *s = kind[i] != Kind::Dummy && {
+                let candidate = *n < params.beta * n0;
+                let f = || dim::norm(&ops.surface_vector(nb, w_small, pos, i));
+                if params.confirm {
+                    candidate && (*n < params.confirm_beta * n0 || f() > confirm_limit)
+                } else {
+                    candidate || (params.f_test && f() > f_limit)
+                }
+            };
         });
 }
 

@@ -4,6 +4,7 @@
 use mps::case::Case;
 use mps::particles::Kind;
 use mps::pipeline::Simulation;
+use mps::step::timestep::land_on;
 
 /// Martin & Moyce (1952), n^2 = 2, surge front: T = t sqrt(2 g / a), Z = x_front / a.
 /// Source: Phil. Trans. R. Soc. A 244:312-324, tabulated values for a = 2.25 in (project
@@ -32,9 +33,13 @@ pub fn run_to<const D: usize>(
     end: f64,
     mut each: impl FnMut(&Simulation<D>),
 ) {
-    while sim.time < end - 1e-12 {
-        let dt = sim.courant_dt().min(end - sim.time);
+    // the last steps before `end` are evened out as in a run: no sliver step
+    while sim.time < end - 1e-9 {
+        let dt = land_on(sim.time, sim.courant_dt(), end);
         sim.advance(dt).expect("the step succeeds");
+        if (sim.time - end).abs() < 1e-9 {
+            sim.time = end;
+        }
         each(sim);
     }
 }
