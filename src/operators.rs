@@ -79,13 +79,27 @@ impl<const D: usize> Operators<D> {
         v: &[Vector<D>],
         i: usize,
     ) -> f64 {
+        self.divergence_over(nb, w_small, pos, v, i, |_| true)
+    }
+
+    /// Divergence (Eq. 5) summed over the neighbours j for which `include(j)` holds.
+    #[inline]
+    pub fn divergence_over(
+        &self,
+        nb: &NeighbourList,
+        w_small: &[f64],
+        pos: &[Vector<D>],
+        v: &[Vector<D>],
+        i: usize,
+        include: impl Fn(usize) -> bool,
+    ) -> f64 {
         let mut s = 0.0;
         for p in nb.range(i) {
             let w = w_small[p];
-            if w == 0.0 {
+            let j = nb.j[p] as usize;
+            if w == 0.0 || !include(j) {
                 continue;
             }
-            let j = nb.j[p] as usize;
             let r = nb.r[p];
             let rij = dim::sub(&pos[j], &pos[i]);
             let dv = dim::sub(&v[j], &v[i]);

@@ -98,7 +98,7 @@ fn check_at(l0: f64) {
             ),
         ];
         for (name, got, want, tol) in checks {
-            if !((got - want).abs() <= tol) {
+            if (got - want).abs().is_nan() || (got - want).abs() > tol {
                 failures.push(format!(
                     "{label}: {name} = {got:.7}, table {want} (tolerance {tol:.1e})"
                 ));

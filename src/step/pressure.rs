@@ -212,7 +212,10 @@ impl PressureSystem {
                 let i = particle[u] as usize;
                 if p.kind[i] == Kind::Fluid {
                     let div = if extrapolated {
-                        fluid_divergence(ops, nb, w_small, p, i)
+                        // the walls act through their rows
+                        ops.divergence_over(nb, w_small, &p.pos, &p.vel, i, |j| {
+                            p.kind[j] == Kind::Fluid
+                        })
                     } else {
                         ops.divergence(nb, w_small, &p.pos, &p.vel, i)
                     };
@@ -299,26 +302,4 @@ impl PressureSystem {
         }
         marked
     }
-}
-
-/// Divergence of V* over fluid neighbours only (the walls act through their rows).
-fn fluid_divergence<const D: usize>(
-    ops: &Operators<D>,
-    nb: &NeighbourList,
-    w_small: &[f64],
-    p: &Particles<D>,
-    i: usize,
-) -> f64 {
-    let mut s = 0.0;
-    for q in nb.range(i) {
-        let j = nb.j[q] as usize;
-        let w = w_small[q];
-        if w == 0.0 || p.kind[j] != Kind::Fluid {
-            continue;
-        }
-        let r = nb.r[q];
-        let rij = dim::sub(&p.pos[j], &p.pos[i]);
-        s += dim::dot(&dim::sub(&p.vel[j], &p.vel[i]), &rij) / (r * r) * w;
-    }
-    s * D as f64 / ops.n0()
 }
