@@ -24,6 +24,7 @@ pub struct NeighbourList {
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
+    fill: Vec<u32>,
     rows: RowBuilder,
 }
 
@@ -62,13 +63,12 @@ impl NeighbourList {
         }
         self.sorted.clear();
         self.sorted.resize(n, 0);
-        {
-            let mut fill: Vec<u32> = self.cell_start[..grid.total].to_vec();
-            for (i, &c) in self.cell_of.iter().enumerate() {
-                let slot = &mut fill[c as usize];
-                self.sorted[*slot as usize] = i as u32;
-                *slot += 1;
-            }
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.cell_start[..grid.total]);
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            let slot = &mut self.fill[c as usize];
+            self.sorted[*slot as usize] = i as u32;
+            *slot += 1;
         }
         // search, row by row in parallel, each particle's neighbours in ascending index order
         let r2max = self.radius * self.radius;

@@ -69,21 +69,4 @@ impl<const D: usize> Particles<D> {
     pub fn count(&self, kind: Kind) -> usize {
         self.kind.iter().filter(|&&k| k == kind).count()
     }
-
-    /// Reorder every array by `order` (new index -> old index).
-    pub fn permute(&mut self, order: &[u32]) {
-        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
-            let old = std::mem::take(v);
-            v.extend(order.iter().map(|&o| old[o as usize]));
-        }
-        apply(&mut self.pos, order);
-        apply(&mut self.vel, order);
-        apply(&mut self.kind, order);
-        apply(&mut self.body, order);
-        apply(&mut self.normal, order);
-        apply(&mut self.pressure, order);
-        apply(&mut self.n, order);
-        apply(&mut self.surface, order);
-        apply(&mut self.carrier, order);
-    }
 }
