@@ -9,13 +9,15 @@
 //! One code path serves 2D and 3D: every stage is generic over the dimension `D`.
 //!
 //! Layout: [`case`] (schema, presets, builder) -> [`pipeline::Simulation`] (the stages of
-//! [`step`] in order, on [`neighbours`] and [`operators`]) -> [`probes`] and [`output`];
-//! [`run`] drives a case into a run folder.
+//! [`step`] in order, on [`neighbours`] and [`operators`], with the prescribed motions of
+//! [`bodies`]) -> [`probes`] and [`output`]; [`waves`] holds the solitary-wave theory and the
+//! Goring trajectory; [`run`] drives a case into a run folder.
 
 // Loops over the D components of fixed-size vectors read best with an index.
 #![allow(clippy::needless_range_loop)]
 
 pub mod bench;
+pub mod bodies;
 pub mod case;
 pub mod dim;
 pub mod error;
@@ -31,5 +33,6 @@ pub mod probes;
 pub mod rows;
 pub mod run;
 pub mod step;
+pub mod waves;
 
 pub use error::{CaseError, RunError};

@@ -1,7 +1,9 @@
 //! The simulation state and the order of the stages of one time step (method.md section 5).
 
+use crate::bodies::{Bodies, MotionLaw};
 use crate::case::{Case, build};
 use crate::dim::{self, Vector};
+use crate::error::CaseError;
 use crate::error::RunError;
 use crate::method::MethodParams;
 use crate::neighbours::NeighbourList;
@@ -35,7 +37,7 @@ pub struct Simulation<const D: usize> {
     pub method: MethodParams,
     pub ops: Operators<D>,
     pub particles: Particles<D>,
-    pub bodies: Vec<String>,
+    pub bodies: Bodies<D>,
     pub nb: NeighbourList,
     pub w_small: Vec<f64>,
     pub w_lap: Vec<f64>,
@@ -55,9 +57,26 @@ pub struct Simulation<const D: usize> {
 }
 
 impl<const D: usize> Simulation<D> {
-    /// Build the particles of a validated case and prepare the first step.
+    /// Build the particles of a validated case and prepare the first step. Panics where
+    /// [`Self::try_new`] fails (a motion file that went missing after validation).
     pub fn new(case: &Case) -> Self {
+        Self::try_new(case).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// Build the particles of a validated case and prepare the first step.
+    pub fn try_new(case: &Case) -> Result<Self, CaseError> {
         let built = build::<D>(case);
+        let mut motions = vec![MotionLaw::Fixed];
+        for (n, b) in case.solid.iter().enumerate() {
+            motions.push(MotionLaw::from_spec(&b.motion, case).map_err(|message| {
+                CaseError::Invalid {
+                    file: case.name.clone(),
+                    key: format!("solid.{n}.motion"),
+                    message,
+                }
+            })?);
+        }
+        let bodies = Bodies::new(&built.particles, &built.bodies, motions);
         let method = case.method.clone();
         let re_lap = if D == 2 {
             method.re_laplacian_2d
@@ -77,7 +96,7 @@ impl<const D: usize> Simulation<D> {
         let mut sim = Self {
             ops,
             particles: built.particles,
-            bodies: built.bodies,
+            bodies,
             nb: NeighbourList::new(ops.search_radius()),
             w_small: vec![],
             w_lap: vec![],
@@ -104,7 +123,7 @@ impl<const D: usize> Simulation<D> {
             &mut sim.particles,
             &sim.method.surface,
         );
-        sim
+        Ok(sim)
     }
 
     fn refresh_neighbours(&mut self) {
@@ -158,7 +177,8 @@ impl<const D: usize> Simulation<D> {
             dt,
             &mut self.buf_a,
         );
-        // 2. prescribed solids: all fixed in this version
+        // 2. prescribed solids move to their position and velocity at t + dt
+        self.bodies.move_to(self.time + dt, &mut self.particles);
         // 4. neighbour search at r* (before the collision, which only nudges particles)
         self.nb.rebuild(&self.particles.pos);
         // 3. collision model

@@ -2,12 +2,16 @@
 
 use crate::case::Case;
 use crate::error::RunError;
+use crate::output::plot::{self, Panel};
 use crate::output::summary::ParticleCounts;
 use crate::output::{CsvWriter, SnapshotSeries, Summary, write_summary};
 use crate::particles::Kind;
 use crate::pipeline::Simulation;
-use crate::probes::{DamBreakFront, PressureProbe, Probe, ProbeContext};
+use crate::probes::{
+    DamBreakFront, PressureProbe, Probe, ProbeContext, WaveGauge, crest, half_height_duration,
+};
 use crate::step::timestep::land_on;
+use crate::waves::ExpectedWave;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -73,6 +77,14 @@ pub fn case_probes<const D: usize>(case: &Case) -> Vec<Box<dyn Probe<D>>> {
     if case.probes.front {
         probes.push(Box::new(DamBreakFront::default()));
     }
+    for g in &case.probes.gauge {
+        let y = g.y.unwrap_or(0.5 * case.tank.width);
+        probes.push(Box::new(WaveGauge::<D>::new(
+            g.name.clone(),
+            [g.x, y],
+            case.depth(),
+        )));
+    }
     for p in &case.probes.pressure {
         probes.push(Box::new(PressureProbe::<D> {
             name: p.name.clone(),
@@ -98,7 +110,7 @@ fn run_dim<const D: usize>(
     std::fs::write(dir.join("case.toml"), toml_text)
         .map_err(|e| RunError::write(dir.join("case.toml"), e))?;
 
-    let mut sim = Simulation::<D>::new(case);
+    let mut sim = Simulation::<D>::try_new(case)?;
     let p = &sim.particles;
     let counts = ParticleCounts {
         fluid: p.count(Kind::Fluid),
@@ -124,6 +136,8 @@ fn run_dim<const D: usize>(
             .push(CsvWriter::create(&path, &pr.columns()).map_err(|e| RunError::write(&path, e))?);
     }
     let mut snaps = SnapshotSeries::new(dir).map_err(|e| RunError::write(dir, e))?;
+    // first column of every probe, kept for the plots and the summary's events
+    let mut history: Vec<Vec<(f64, f64)>> = vec![vec![]; probes.len()];
 
     let out_every = case.output.interval;
     let probe_every = case.output.probe_interval;
@@ -141,8 +155,15 @@ fn run_dim<const D: usize>(
                     l0: sim.l0,
                     time: t,
                 };
-                for (pr, w) in probes.iter_mut().zip(writers.iter_mut()) {
+                for ((pr, w), h) in probes
+                    .iter_mut()
+                    .zip(writers.iter_mut())
+                    .zip(history.iter_mut())
+                {
                     let row = pr.sample(&ctx);
+                    if let Some(&v) = row.first() {
+                        h.push((t, v));
+                    }
                     w.row(t, &row)
                         .map_err(|e| RunError::write(dir.join("probes"), e))?;
                 }
@@ -193,6 +214,7 @@ fn run_dim<const D: usize>(
     summary.ppe_iterations_mean = sim.stats.ppe_iterations_mean();
     summary.ppe_iterations_max = sim.stats.ppe_iterations_max;
     summary.max_speed_end_m_per_s = sim.max_speed();
+    gauge_results(case, &probes, &history, dir, &mut summary)?;
     summary.status = match &result {
         Ok(()) => "completed".into(),
         Err(e) => format!("failed: {e}"),
@@ -200,4 +222,57 @@ fn run_dim<const D: usize>(
     write_summary(&dir.join("summary.json"), &summary)
         .map_err(|e| RunError::write(dir.join("summary.json"), e))?;
     result.map(|_| summary)
+}
+
+/// Crest events of the wave gauges in the summary, and `plots/gauges.png` against the theory.
+fn gauge_results<const D: usize>(
+    case: &Case,
+    probes: &[Box<dyn Probe<D>>],
+    history: &[Vec<(f64, f64)>],
+    dir: &Path,
+    summary: &mut Summary,
+) -> Result<(), RunError> {
+    let expected = ExpectedWave::of(case);
+    let mut panels = vec![];
+    for g in &case.probes.gauge {
+        let Some(k) = probes.iter().position(|p| p.name() == g.name) else {
+            continue;
+        };
+        let samples = &history[k];
+        if let Some((t, eta)) = crest(samples) {
+            summary.events.insert(format!("{}_crest_m", g.name), eta);
+            summary.events.insert(format!("{}_crest_time_s", g.name), t);
+        }
+        if let Some(w) = half_height_duration(samples) {
+            summary
+                .events
+                .insert(format!("{}_half_height_duration_s", g.name), w);
+        }
+        let mut panel = Panel {
+            title: format!("{}: x = {} m", g.name, g.x),
+            y_label: "eta (m)".into(),
+            measured: samples.clone(),
+            ..Default::default()
+        };
+        if let Some(w) = &expected {
+            summary
+                .events
+                .insert(format!("{}_crest_time_theory_s", g.name), w.crest_time(g.x));
+            panel.theory = samples.iter().map(|&(t, _)| (t, w.eta(g.x, t))).collect();
+            panel.theory_label = format!(
+                "solitary-wave theory ({} order), H = {} m",
+                w.wave().theory.name(),
+                w.wave().height
+            );
+        }
+        panels.push(panel);
+    }
+    if !panels.is_empty() && panels.iter().any(|p| p.measured.len() > 1) {
+        let plots = dir.join("plots");
+        std::fs::create_dir_all(&plots).map_err(|e| RunError::write(&plots, e))?;
+        let path = plots.join("gauges.png");
+        plot::time_series(&path, &panels)
+            .map_err(|e| RunError::write(&path, std::io::Error::other(e)))?;
+    }
+    Ok(())
 }

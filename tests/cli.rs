@@ -464,3 +464,79 @@ fn truncated_case_files_never_panic() {
         }
     }
 }
+
+// waves (issue 3): unphysical wave heights, gauges outside the tank, bad motion tables
+
+fn refused_set(name: &str, preset: &str, sets: &[&str], needles: &[&str]) -> String {
+    let s = Scratch::new(name);
+    let out = s.path("out");
+    let mut args = vec!["run", preset];
+    for a in sets {
+        args.push("--set");
+        args.push(a);
+    }
+    args.extend_from_slice(&["--out", out.to_str().unwrap()]);
+    let o = mps(&args, &s.0);
+    assert_refused(&o, &out, needles)
+}
+
+#[test]
+fn unphysical_wave_heights_are_refused() {
+    for h in ["0", "-0.01", "0.08"] {
+        let err = refused_set(
+            "wave-height",
+            "solitary-wave",
+            &[&format!("solid.0.motion.height={h}")],
+            &["solid.0.motion.height", "H/d"],
+        );
+        assert!(err.contains("0.6"), "the bound is named:\n{err}");
+    }
+}
+
+#[test]
+fn gauge_outside_the_tank_is_refused() {
+    let err = refused_set(
+        "gauge-outside",
+        "solitary-wave",
+        &["probes.gauge.1.x=3.0"],
+        &["probes.gauge.1.x", "outside"],
+    );
+    assert!(err.contains("solitary-wave"), "{err}");
+}
+
+#[test]
+fn motion_table_with_time_going_back_is_refused() {
+    let s = Scratch::new("motion-table");
+    let table = s.path("paddle.csv");
+    std::fs::write(
+        &table,
+        "time_s,x_m\n0.0,0.0\n0.5,0.01\n0.4,0.02\n1.0,0.03\n",
+    )
+    .unwrap();
+    let o = mps(&["show", "solitary-wave"], &s.0);
+    let shown = text(&o.stdout);
+    let case = edit(
+        &shown,
+        "law = \"goring\"\nheight = 0.0343\ndepth = 0.0\nstart = 0.0",
+        "law = \"table\"\nfile = \"paddle.csv\"",
+    );
+    let (o, file, out) = run_file(&s, "table.toml", &case, &[]);
+    let err = assert_refused(
+        &o,
+        &out,
+        &[file.to_str().unwrap(), "solid.0.motion", "paddle.csv"],
+    );
+    assert!(err.contains("increase"), "says time must increase:\n{err}");
+    // the same table with increasing time is accepted up to the run (checked by `show` of the
+    // resolved case: the relative path is anchored to the case file's folder)
+    std::fs::write(&table, "time_s,x_m\n0.0,0.0\n0.5,0.01\n1.0,0.03\n").unwrap();
+    let (o, _, out) = run_file(
+        &s,
+        "table.toml",
+        &case,
+        &["--set", "end_time=0.002", "--set", "l0=0.01"],
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let resolved = std::fs::read_to_string(out.join("case.toml")).unwrap();
+    assert!(resolved.contains(table.to_str().unwrap()), "{resolved}");
+}

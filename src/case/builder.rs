@@ -3,6 +3,7 @@
 
 use super::schema::Case;
 use crate::particles::{Kind, Particles};
+use crate::waves::{SolitaryWave, apply_solitary};
 use std::collections::HashSet;
 
 /// What the builder made.
@@ -54,6 +55,16 @@ fn position<const D: usize>(idx: [i64; D], l0: f64) -> [f64; D] {
     p
 }
 
+/// Inner size of the tank, (x, z) or (x, y, z).
+fn tank_size<const D: usize>(case: &Case) -> Vec<f64> {
+    let mut s = vec![case.tank.length; D];
+    if D == 3 {
+        s[1] = case.tank.width;
+    }
+    s[D - 1] = case.tank.height;
+    s
+}
+
 /// Build the particles of a validated case (the case's `dim` must equal D).
 pub fn build<const D: usize>(case: &Case) -> Built<D> {
     assert_eq!(
@@ -70,15 +81,24 @@ pub fn build<const D: usize>(case: &Case) -> Built<D> {
         let body = (b + 1) as i32;
         bodies.push(block.name.clone());
         let (lo, hi) = cell_range::<D>(&block.min, &block.max, l0);
+        // a face on the tank floor is not exposed to fluid
+        let on_floor = lo[D - 1] == 0;
+        let below = |idx: &[i64; D], k: usize| {
+            if k == D - 1 && on_floor {
+                i64::MAX
+            } else {
+                idx[k] - lo[k]
+            }
+        };
         for_each_point(lo, hi, |idx| {
-            // depth below the nearest face(s), and the inward normal of those faces
+            // depth below the nearest exposed face(s), and the inward normal of those faces
             let mut depth = i64::MAX;
             for k in 0..D {
-                depth = depth.min(idx[k] - lo[k]).min(hi[k] - 1 - idx[k]);
+                depth = depth.min(below(&idx, k)).min(hi[k] - 1 - idx[k]);
             }
             let mut normal = [0.0; D];
             for k in 0..D {
-                if idx[k] - lo[k] == depth {
+                if below(&idx, k) == depth {
                     normal[k] += 1.0;
                 }
                 if hi[k] - 1 - idx[k] == depth {
@@ -100,6 +120,22 @@ pub fn build<const D: usize>(case: &Case) -> Built<D> {
                 p.push(position(idx, l0), Kind::Fluid, -1, [0.0; D]);
             }
         });
+    }
+
+    // a solitary wave in the tank: lattice cells up to the wave's surface, the theory's velocity
+    if let Some(init) = case.initial.solitary {
+        let wave = SolitaryWave::new(init.height, case.depth(), case.fluid.gravity, init.theory);
+        let (mut lo, mut hi) = cell_range::<D>(&vec![0.0; D], &tank_size::<D>(case), l0);
+        lo[D - 1] = (case.depth() / l0).round() as i64;
+        hi[D - 1] = ((case.depth() + init.height) / l0).ceil() as i64 + 1;
+        for_each_point(lo, hi, |idx| {
+            let x = position(idx, l0);
+            let top = case.depth() + wave.eta(x[0] - init.crest);
+            if x[D - 1] < top && !solid_cells.contains(&idx) && water_cells.insert(idx) {
+                p.push(x, Kind::Fluid, -1, [0.0; D]);
+            }
+        });
+        apply_solitary(&mut p, &wave, init.crest);
     }
 
     // the tank: an open box of `layers` solid layers around the inner region
@@ -127,7 +163,7 @@ pub fn build<const D: usize>(case: &Case) -> Built<D> {
             }
         }
         let dmax = *depth.iter().max().unwrap();
-        if dmax == 0 {
+        if dmax == 0 || solid_cells.contains(&idx) {
             return;
         }
         // inward normal (into the wall) of the faces the particle lies behind

@@ -28,10 +28,32 @@ pub fn load_file(path: &Path) -> Result<Table, CaseError> {
             message: format!("key `{key}`: {}", e.into_inner()),
         });
     }
-    toml::from_str::<Table>(&text).map_err(|e| CaseError::Parse {
+    let mut table = toml::from_str::<Table>(&text).map_err(|e| CaseError::Parse {
         file,
         message: e.to_string(),
-    })
+    })?;
+    anchor_motion_files(&mut table, path.parent().unwrap_or(Path::new(".")));
+    Ok(table)
+}
+
+/// Motion tables named by a relative path are read from the case file's folder: make the
+/// path absolute, so the resolved case in a run folder still finds them.
+fn anchor_motion_files(table: &mut Table, dir: &Path) {
+    let Some(Value::Array(solids)) = table.get_mut("solid") else {
+        return;
+    };
+    for solid in solids {
+        let Some(Value::Table(motion)) = solid.get_mut("motion") else {
+            continue;
+        };
+        if let Some(Value::String(file)) = motion.get_mut("file") {
+            let p = Path::new(file.as_str());
+            if p.is_relative() {
+                let abs = std::path::absolute(dir.join(p)).unwrap_or_else(|_| dir.join(p));
+                *file = abs.display().to_string();
+            }
+        }
+    }
 }
 
 /// The table of a built-in preset. A preset's `[method]` is left out where it is its scheme's,

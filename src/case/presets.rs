@@ -17,6 +17,10 @@ pub const PRESETS: &[(&str, &str)] = &[
         "dam-break-lobovsky",
         "case 2b: dam break of Lobovsky et al. 2014, column 0.6 x 0.3 m in a 1.61 m tank (2D, l0 = 5 mm)",
     ),
+    (
+        "solitary-wave",
+        "case 3: solitary wave H = 0.0343 m on d = 0.114 m from a Goring piston, gauges at 0.61 and 1.10 m (2D, l0 = 2 mm)",
+    ),
 ];
 
 /// A preset by name.
@@ -25,6 +29,7 @@ pub fn preset(name: &str) -> Option<Case> {
         "still-water" => Some(still_water(2, 0.005)),
         "dam-break" => Some(dam_break(0.146, 0.146 / 40.0)),
         "dam-break-lobovsky" => Some(dam_break_lobovsky()),
+        "solitary-wave" => Some(solitary_wave(2, 0.002)),
         _ => None,
     }
 }
@@ -41,6 +46,7 @@ fn base(name: &str, description: &str, dim: u8, l0: f64, end_time: f64, tank: Ta
         tank,
         water: vec![],
         solid: vec![],
+        initial: InitialConditions::default(),
         method: MethodParams::default(),
         output: OutputParams::default(),
         probes: Probes::default(),
@@ -145,5 +151,55 @@ pub fn dam_break_lobovsky() -> Case {
         position: vec![1.61, 0.003],
         radius: 0.0,
     });
+    c
+}
+
+/// Still-water depth, wave height and piston thickness of cases 3-5 (paper section 2.1).
+pub const SOLITARY_DEPTH: f64 = 0.114;
+pub const SOLITARY_HEIGHT: f64 = 0.0343;
+const PISTON_THICKNESS: f64 = 0.04;
+
+/// Case 3: a Goring piston at x = 0 makes a solitary wave H = 0.0343 m on d = 0.114 m, fluid to
+/// the closed end wall at x = 2.5 m; gauges at 0.61 m and 1.10 m (0.2 m wide in 3D).
+pub fn solitary_wave(dim: u8, l0: f64) -> Case {
+    let width = if dim == 3 { 0.2 } else { 0.0 };
+    let (length, height) = (2.5, 0.25);
+    let mut c = base(
+        "solitary-wave",
+        PRESETS[3].1,
+        dim,
+        l0,
+        2.5,
+        Tank {
+            length,
+            height,
+            width,
+            wall_layers: 0,
+        },
+    );
+    c.water.push(Block {
+        min: pt(dim, 0.0, 0.0, 0.0),
+        max: pt(dim, length, width, SOLITARY_DEPTH),
+    });
+    // the piston replaces the tank's end wall at x = 0; it rests on the floor
+    c.solid.push(SolidBlock {
+        name: "piston".into(),
+        min: pt(dim, -PISTON_THICKNESS, 0.0, 0.0),
+        max: pt(dim, 0.0, width, height),
+        motion: Motion::Goring {
+            height: SOLITARY_HEIGHT,
+            depth: 0.0,
+            start: 0.0,
+        },
+    });
+    for x in [0.61, 1.10] {
+        c.probes.gauge.push(GaugeSpec {
+            name: format!("gauge_{x:.2}"),
+            x,
+            y: None,
+        });
+    }
+    c.output.interval = 0.05;
+    c.output.probe_interval = 0.002;
     c
 }

@@ -1,7 +1,9 @@
 //! The case file schema (serde): every key is named here, unknown keys are rejected.
 
 use crate::method::{MethodParams, Scheme};
+use crate::waves::Theory;
 use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
 
 /// A complete case.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -29,6 +31,9 @@ pub struct Case {
     /// Solid blocks (a plate, an obstacle): wall particles on every face, dummies inside.
     #[serde(default)]
     pub solid: Vec<SolidBlock>,
+    /// Initial conditions other than still water.
+    #[serde(default)]
+    pub initial: InitialConditions,
     #[serde(default)]
     pub method: MethodParams,
     #[serde(default)]
@@ -83,12 +88,68 @@ pub struct Block {
     pub max: Vec<f64>,
 }
 
+/// A solid block: a wall layer on every exposed face, dummies inside. A face resting on the tank
+/// floor is not exposed; tank wall particles the block covers are left out (the block replaces
+/// them, as a piston replaces the end wall).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SolidBlock {
     pub name: String,
     pub min: Vec<f64>,
     pub max: Vec<f64>,
+    /// Prescribed motion along x.
+    #[serde(default)]
+    pub motion: Motion,
+}
+
+/// A prescribed motion of a solid along x (the wave direction), `law = "..."`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "law", rename_all = "lowercase", deny_unknown_fields)]
+pub enum Motion {
+    /// At rest.
+    #[default]
+    Fixed,
+    /// Goring (1979) piston for a solitary wave of `height` (m) on still water `depth` (m; 0: the
+    /// case's still-water depth), starting at `start` (s) (method.md section 7).
+    Goring {
+        height: f64,
+        #[serde(default)]
+        depth: f64,
+        #[serde(default)]
+        start: f64,
+    },
+    /// Regular waves: X = (stroke/2) sin(2 pi (t - start)/period), ramped in over `ramp` seconds
+    /// (0: one period).
+    Sinusoidal {
+        stroke: f64,
+        period: f64,
+        #[serde(default)]
+        start: f64,
+        #[serde(default)]
+        ramp: f64,
+    },
+    /// Displacement from a CSV file with the header `time_s,x_m` (a relative path is taken from
+    /// the case file's folder).
+    Table { file: PathBuf },
+}
+
+/// Initial conditions on top of the still water of the `[[water]]` blocks.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InitialConditions {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub solitary: Option<SolitaryInit>,
+}
+
+/// A solitary wave already in the tank: surface and velocity from the theory, crest at `crest`
+/// (x, m), moving towards +x.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolitaryInit {
+    pub height: f64,
+    pub crest: f64,
+    #[serde(default)]
+    pub theory: Theory,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -113,8 +174,20 @@ impl Default for OutputParams {
 #[serde(deny_unknown_fields, default)]
 pub struct Probes {
     pub pressure: Vec<PressureProbe>,
+    /// Wave gauges: free-surface elevation above still water.
+    pub gauge: Vec<GaugeSpec>,
     /// Dam-break surge front and residual column height.
     pub front: bool,
+}
+
+/// A wave gauge at station `x` (and `y` in 3D; default the tank's centre line).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaugeSpec {
+    pub name: String,
+    pub x: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub y: Option<f64>,
 }
 
 /// Mean pressure of the fluid and wall particles within a radius of a point.
@@ -129,13 +202,36 @@ pub struct PressureProbe {
 }
 
 impl Case {
-    /// Deepest still water: the highest top of the water blocks.
+    /// Deepest still water as built: the highest top of the water blocks, on the lattice (a
+    /// block's top is rounded to a whole number of particle layers).
     pub fn depth(&self) -> f64 {
         let d = self.dim as usize;
-        self.water
+        let top = self
+            .water
             .iter()
             .map(|b| b.max.get(d.saturating_sub(1)).copied().unwrap_or(0.0))
-            .fold(0.0, f64::max)
+            .fold(0.0, f64::max);
+        if self.l0 > 0.0 && top.is_finite() {
+            (top / self.l0).round() * self.l0
+        } else {
+            top
+        }
+    }
+
+    /// The moving body with a Goring piston law, if any: (height, depth, start).
+    pub fn goring(&self) -> Option<(f64, f64, f64)> {
+        self.solid.iter().find_map(|b| match b.motion {
+            Motion::Goring {
+                height,
+                depth,
+                start,
+            } => Some((
+                height,
+                if depth > 0.0 { depth } else { self.depth() },
+                start,
+            )),
+            _ => None,
+        })
     }
 
     /// Number of solid layers of the tank walls.

@@ -1,6 +1,7 @@
 //! Semantic checks of a case, each failure naming the key and what was expected.
 
-use super::schema::Case;
+use super::schema::{Case, Motion};
+use crate::bodies::MotionLaw;
 use crate::error::CaseError;
 
 /// Check a parsed case; `source` names the file or preset in messages.
@@ -15,6 +16,17 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
     let positive = |key: &str, v: f64| -> Result<(), CaseError> {
         if !(v.is_finite() && v > 0.0) {
             return fail(key, format!("expected a positive number, found {v}"));
+        }
+        Ok(())
+    };
+    let wave_height = |key: &str, h: f64, depth: f64| -> Result<(), CaseError> {
+        if !(h.is_finite() && h > 0.0 && depth > 0.0 && h / depth <= 0.6) {
+            return fail(
+                key,
+                format!(
+                    "a solitary wave needs 0 < H/d <= 0.6 (it breaks above about 0.78); found H = {h} m on d = {depth} m"
+                ),
+            );
         }
         Ok(())
     };
@@ -77,11 +89,22 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
                     ),
                 );
             }
-            if inside && (min[k] < -1e-9 * size[k] || max[k] > size[k] * (1.0 + 1e-9)) {
+            let outside = if inside {
+                min[k] < -1e-9 * size[k] || max[k] > size[k] * (1.0 + 1e-9)
+            } else {
+                // a solid must touch or overlap the tank's inner region
+                max[k] < -1e-9 * size[k] || min[k] > size[k] * (1.0 + 1e-9)
+            };
+            if outside {
+                let what = if inside {
+                    "lies outside"
+                } else {
+                    "does not touch"
+                };
                 return fail(
                     key,
                     format!(
-                        "the block [{}, {}] in coordinate {k} lies outside the tank [0, {}]",
+                        "the block [{}, {}] in coordinate {k} {what} the tank [0, {}]",
                         min[k], max[k], size[k]
                     ),
                 );
@@ -96,11 +119,107 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
         check_box(&format!("water.{n}"), &b.min, &b.max, true)?;
     }
     for (n, b) in case.solid.iter().enumerate() {
-        check_box(&format!("solid.{n}"), &b.min, &b.max, true)?;
+        check_box(&format!("solid.{n}"), &b.min, &b.max, false)?;
         if b.name.trim().is_empty() {
             return fail(
                 &format!("solid.{n}.name"),
                 "expected a non-empty name".into(),
+            );
+        }
+        let key = format!("solid.{n}.motion");
+        match &b.motion {
+            Motion::Fixed | Motion::Table { .. } => {}
+            Motion::Goring {
+                height,
+                depth,
+                start,
+            } => {
+                let depth = if *depth > 0.0 { *depth } else { case.depth() };
+                wave_height(&format!("{key}.height"), *height, depth)?;
+                if !(start.is_finite() && *start >= 0.0) {
+                    return fail(&format!("{key}.start"), "expected a time >= 0 (s)".into());
+                }
+            }
+            Motion::Sinusoidal {
+                stroke,
+                period,
+                start,
+                ramp,
+            } => {
+                positive(&format!("{key}.stroke"), *stroke)?;
+                positive(&format!("{key}.period"), *period)?;
+                if !(start.is_finite() && *start >= 0.0 && ramp.is_finite() && *ramp >= 0.0) {
+                    return fail(&key, "expected start and ramp >= 0 (s)".into());
+                }
+            }
+        }
+        if let Err(message) = MotionLaw::from_spec(&b.motion, case) {
+            return fail(&key, message);
+        }
+    }
+    if let Some(init) = &case.initial.solitary {
+        wave_height("initial.solitary.height", init.height, case.depth())?;
+        if !(init.crest >= 0.0 && init.crest <= case.tank.length) {
+            return fail(
+                "initial.solitary.crest",
+                format!(
+                    "expected an x inside the tank [0, {}], found {}",
+                    case.tank.length, init.crest
+                ),
+            );
+        }
+        if case.depth() + init.height > case.tank.height {
+            return fail(
+                "initial.solitary.height",
+                "the crest would rise above the tank walls".into(),
+            );
+        }
+    }
+    let mut names: Vec<&str> = vec![];
+    if case.probes.front {
+        names.push("front");
+    }
+    for (n, g) in case.probes.gauge.iter().enumerate() {
+        let key = format!("probes.gauge.{n}");
+        if !(g.x >= 0.0 && g.x <= case.tank.length) {
+            return fail(
+                &format!("{key}.x"),
+                format!(
+                    "the gauge at x = {} lies outside the tank [0, {}]",
+                    g.x, case.tank.length
+                ),
+            );
+        }
+        if let Some(y) = g.y {
+            if d == 2 {
+                return fail(&format!("{key}.y"), "a 2D case has no y".into());
+            }
+            if !(y >= 0.0 && y <= case.tank.width) {
+                return fail(
+                    &format!("{key}.y"),
+                    format!(
+                        "the gauge at y = {y} lies outside the tank [0, {}]",
+                        case.tank.width
+                    ),
+                );
+            }
+        }
+        names.push(&g.name);
+    }
+    for p in &case.probes.pressure {
+        names.push(&p.name);
+    }
+    for (n, name) in names.iter().enumerate() {
+        if name.trim().is_empty() || name.contains(['/', '\\']) {
+            return fail(
+                "probes",
+                format!("probe name `{name}`: expected a non-empty file name"),
+            );
+        }
+        if names[..n].contains(name) {
+            return fail(
+                "probes",
+                format!("two probes are called `{name}` (each writes probes/<name>.csv)"),
             );
         }
     }

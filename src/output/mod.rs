@@ -1,6 +1,7 @@
-//! Run-folder output (interface.md): VTU/PVD snapshots, probe CSV files, the summary.
+//! Run-folder output (interface.md): VTU/PVD snapshots, probe CSV files, the summary, plots.
 
 mod csv;
+pub mod plot;
 pub mod summary;
 mod vtu;
 

@@ -1,9 +1,11 @@
 //! Measurements sampled during a run (method.md section 8), each written to `probes/<name>.csv`.
 
 mod front;
+mod gauge;
 mod pressure_probe;
 
 pub use front::{DamBreakFront, front_and_column};
+pub use gauge::{WaveGauge, crest, half_height_duration};
 pub use pressure_probe::PressureProbe;
 
 use crate::particles::Particles;
