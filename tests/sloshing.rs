@@ -5,11 +5,9 @@
 
 mod common;
 
-use common::simulation;
+use common::{gauge_records, simulation};
 use mps::case::presets::still_water;
 use mps::particles::Kind;
-use mps::probes::WaveGauge;
-use mps::step::timestep::land_on;
 use std::f64::consts::PI;
 
 #[test]
@@ -32,25 +30,7 @@ fn first_sloshing_mode_has_the_linear_period() {
             sim.particles.vel[i] = [u0 * (k * x).sin() * c, -u0 * (k * x).cos() * s];
         }
     }
-    let mut gauge = WaveGauge::<2>::new("wall", [0.04, 0.0], d);
-    let (end, every) = (4.0, 0.002);
-    let mut rec = vec![];
-    let mut n = 0usize;
-    loop {
-        if sim.time + 1e-9 >= n as f64 * every {
-            rec.push((sim.time, gauge.column_height(&sim.particles, sim.l0) - d));
-            n += 1;
-        }
-        if sim.time >= end - 1e-9 {
-            break;
-        }
-        let target = n as f64 * every;
-        let dt = land_on(sim.time, sim.courant_dt(), target);
-        sim.advance(dt).expect("the step succeeds");
-        if (sim.time - target).abs() < 1e-9 {
-            sim.time = target;
-        }
-    }
+    let rec = gauge_records(&mut sim, d, 4.0, 0.002, &[[0.04, 0.0]], |_| {}).remove(0);
     // zero crossings of eta; a period spans three of them
     let mut cross = vec![];
     for w in rec.windows(2) {

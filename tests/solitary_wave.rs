@@ -11,52 +11,15 @@
 
 mod common;
 
-use common::{fluid_count, simulation};
+use common::{fluid_count, gauge_records, simulation};
 use mps::case::presets::{SOLITARY_HEIGHT, solitary_wave};
 use mps::case::{Case, Motion, SolitaryInit};
 use mps::particles::Kind;
 use mps::pipeline::Simulation;
-use mps::probes::{WaveGauge, crest, half_height_duration};
-use mps::step::timestep::land_on;
+use mps::probes::{crest, half_height_duration};
 use mps::waves::{ExpectedWave, Theory};
 
 const L0: f64 = 0.004;
-
-/// Run to `end`, sampling the gauges at `stations` ((x, y); y is unused in 2D) every `every`
-/// seconds (elevation above the still water as built, `depth`).
-fn gauge_records<const D: usize>(
-    sim: &mut Simulation<D>,
-    depth: f64,
-    end: f64,
-    every: f64,
-    stations: &[[f64; 2]],
-    mut check: impl FnMut(&Simulation<D>),
-) -> Vec<Vec<(f64, f64)>> {
-    let mut gauges: Vec<WaveGauge<D>> = stations
-        .iter()
-        .map(|&s| WaveGauge::new("g", s, depth))
-        .collect();
-    let mut records = vec![vec![]; stations.len()];
-    let mut k = 0usize;
-    loop {
-        if sim.time + 1e-9 >= k as f64 * every {
-            for (g, r) in gauges.iter_mut().zip(records.iter_mut()) {
-                r.push((sim.time, g.column_height(&sim.particles, sim.l0) - depth));
-            }
-            check(sim);
-            k += 1;
-        }
-        if sim.time >= end - 1e-9 {
-            return records;
-        }
-        let target = k as f64 * every;
-        let dt = land_on(sim.time, sim.courant_dt(), target);
-        sim.advance(dt).expect("the step succeeds");
-        if (sim.time - target).abs() < 1e-9 {
-            sim.time = target;
-        }
-    }
-}
 
 fn inside_tank(sim: &Simulation<2>, length: f64) -> bool {
     let p = &sim.particles;

@@ -50,16 +50,6 @@ impl<const D: usize> Bodies<D> {
         Self { list }
     }
 
-    /// Index of the body called `name`.
-    pub fn find(&self, name: &str) -> Option<usize> {
-        self.list.iter().position(|b| b.name == name)
-    }
-
-    /// Whether any body moves.
-    pub fn any_moving(&self) -> bool {
-        self.list.iter().any(|b| !b.motion.is_fixed())
-    }
-
     /// Put every moving body at its position and velocity at time `t` (motion along x).
     pub fn move_to(&self, t: f64, p: &mut Particles<D>) {
         for b in self.list.iter().filter(|b| !b.motion.is_fixed()) {

@@ -33,7 +33,7 @@ impl MotionLaw {
                 depth,
                 start,
             } => {
-                let d = if *depth > 0.0 { *depth } else { case.depth() };
+                let d = case.depth_or(*depth);
                 MotionLaw::Goring(GoringPiston::new(*height, d, case.fluid.gravity, *start))
             }
             Motion::Sinusoidal {

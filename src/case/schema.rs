@@ -225,13 +225,14 @@ impl Case {
                 height,
                 depth,
                 start,
-            } => Some((
-                height,
-                if depth > 0.0 { depth } else { self.depth() },
-                start,
-            )),
+            } => Some((height, self.depth_or(depth), start)),
             _ => None,
         })
+    }
+
+    /// A depth key of a wave law: its value, or the still water as built where it is 0.
+    pub fn depth_or(&self, depth: f64) -> f64 {
+        if depth > 0.0 { depth } else { self.depth() }
     }
 
     /// Number of solid layers of the tank walls.

@@ -134,8 +134,7 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
                 depth,
                 start,
             } => {
-                let depth = if *depth > 0.0 { *depth } else { case.depth() };
-                wave_height(&format!("{key}.height"), *height, depth)?;
+                wave_height(&format!("{key}.height"), *height, case.depth_or(*depth))?;
                 if !(start.is_finite() && *start >= 0.0) {
                     return fail(&format!("{key}.start"), "expected a time >= 0 (s)".into());
                 }

@@ -4,6 +4,7 @@
 use mps::case::Case;
 use mps::particles::Kind;
 use mps::pipeline::Simulation;
+use mps::probes::WaveGauge;
 use mps::step::timestep::land_on;
 
 /// Martin & Moyce (1952), n^2 = 2, surge front: T = t sqrt(2 g / a), Z = x_front / a.
@@ -57,4 +58,40 @@ pub fn simulation<const D: usize>(case: &Case) -> Simulation<D> {
     };
     let resolved = mps::case::resolve(table, "test").expect("a valid case");
     Simulation::<D>::new(&resolved)
+}
+
+/// Run to `end`, sampling the gauges at `stations` ((x, y); y is unused in 2D) every `every`
+/// seconds (elevation above the still water as built, `depth`).
+pub fn gauge_records<const D: usize>(
+    sim: &mut Simulation<D>,
+    depth: f64,
+    end: f64,
+    every: f64,
+    stations: &[[f64; 2]],
+    mut check: impl FnMut(&Simulation<D>),
+) -> Vec<Vec<(f64, f64)>> {
+    let mut gauges: Vec<WaveGauge<D>> = stations
+        .iter()
+        .map(|&s| WaveGauge::new("g", s, depth))
+        .collect();
+    let mut records = vec![vec![]; stations.len()];
+    let mut k = 0usize;
+    loop {
+        if sim.time + 1e-9 >= k as f64 * every {
+            for (g, r) in gauges.iter_mut().zip(records.iter_mut()) {
+                r.push((sim.time, g.column_height(&sim.particles, sim.l0) - depth));
+            }
+            check(sim);
+            k += 1;
+        }
+        if sim.time >= end - 1e-9 {
+            return records;
+        }
+        let target = k as f64 * every;
+        let dt = land_on(sim.time, sim.courant_dt(), target);
+        sim.advance(dt).expect("the step succeeds");
+        if (sim.time - target).abs() < 1e-9 {
+            sim.time = target;
+        }
+    }
 }
