@@ -84,8 +84,14 @@ impl Default for CollisionParams {
 #[serde(deny_unknown_fields, default)]
 pub struct ShiftingParams {
     pub enabled: bool,
-    /// Dimensionless strength: shift = -coefficient * l0^2 * grad C each step.
+    /// Dimensionless strength at rest: shift = -A l0^2 grad C each step, with
+    /// A = clamp(flow_coefficient |V_i| dt / l0, coefficient, max_coefficient).
     pub coefficient: f64,
+    /// Part of A that grows with the distance a particle travels in the step (Xu et al. 2009):
+    /// a flowing region is kept ordered, a still one is left alone.
+    pub flow_coefficient: f64,
+    /// Upper bound of A (one step then removes ~17 % of a particle's offset on a 2D lattice).
+    pub max_coefficient: f64,
     /// Largest shift in one step, in l0.
     pub max_shift: f64,
 }
@@ -95,7 +101,9 @@ impl Default for ShiftingParams {
         Self {
             enabled: true,
             coefficient: 0.01,
-            max_shift: 0.05,
+            flow_coefficient: 10.0,
+            max_coefficient: 0.1,
+            max_shift: 0.2,
         }
     }
 }

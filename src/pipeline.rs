@@ -258,6 +258,7 @@ impl<const D: usize> Simulation<D> {
                 &self.w_small,
                 &mut self.particles,
                 &m.shifting,
+                dt,
                 &mut self.buf_a,
             );
         }

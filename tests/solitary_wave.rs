@@ -4,10 +4,9 @@
 //!
 //! The exact checks (still tank before the piston moves, fluid volume, no particle lost) are
 //! those of issue 3. The wave's crest, arrival and width are checked against the theory with
-//! the margins this solver reaches today (README, "Solitary waves"), wider than the issue's
-//! targets (crest 6 %, arrival 0.03 s, width 10 %; initial wave: crest 5 %, speed 3 %): the
-//! default scheme's wave is lower, wider and early. They are regression bounds that keep it from
-//! getting worse, not a claim that the targets are met.
+//! the issue's targets (arrival 0.03 s, width 10 %; initial wave: crest 5 %, speed 3 %), except
+//! the piston wave's crest: 8 % low at this resolution against the target of 6 %, so its bound
+//! is 10 %, a regression bound, not a claim that the target is met (README, "Solitary waves").
 
 mod common;
 
@@ -29,7 +28,8 @@ fn inside_tank(sim: &Simulation<2>, length: f64) -> bool {
 }
 
 /// Case 3 with a shorter tank (1.3 m instead of 2.5 m: the end wall's reflection reaches the
-/// gauge at 0.61 m only after 2.2 s, well after this test ends) and the piston starting at 0.2 s.
+/// gauge at 0.61 m only after 2.2 s, after this test ends) and the piston starting at 0.2 s; the
+/// run ends once the wave's back has fallen below half height at the gauge.
 fn paddle_case() -> Case {
     let mut c = solitary_wave(2, L0);
     let length = 1.3;
@@ -40,7 +40,7 @@ fn paddle_case() -> Case {
         depth: 0.0,
         start: 0.2,
     };
-    c.end_time = 1.65;
+    c.end_time = 1.85;
     c
 }
 
@@ -87,18 +87,18 @@ fn piston_wave_at_the_first_gauge_matches_the_theory() {
         "gauge {x}: crest {eta:.5} m (H {SOLITARY_HEIGHT}) at {t:.4} s (theory {t_theory:.4}), \
          half-height duration {width:.4} s (theory {width_theory:.4})"
     );
-    // measured: crest -13 %, arrival -0.042 s, half-height duration +11 %
+    // measured: crest -8.0 %, arrival +0.0025 s, half-height duration +8.2 %
     assert!(
-        (eta - SOLITARY_HEIGHT).abs() < 0.16 * SOLITARY_HEIGHT,
-        "crest {eta} within 16 % of H (issue target 6 %)"
+        (eta - SOLITARY_HEIGHT).abs() < 0.10 * SOLITARY_HEIGHT,
+        "crest {eta} within 10 % of H (issue target 6 %)"
     );
     assert!(
-        (t - t_theory).abs() < 0.06,
-        "crest arrival {t} vs {t_theory} within 0.06 s (issue target 0.03 s)"
+        (t - t_theory).abs() < 0.03,
+        "crest arrival {t} vs {t_theory} within 0.03 s"
     );
     assert!(
-        (width / width_theory - 1.0).abs() < 0.15,
-        "half-height duration {width} vs {width_theory} within 15 % (issue target 10 %)"
+        (width / width_theory - 1.0).abs() < 0.10,
+        "half-height duration {width} vs {width_theory} within 10 %"
     );
 }
 
@@ -139,16 +139,16 @@ fn solitary_initial_condition_propagates_with_its_height_and_speed() {
         "crest {h1:.5} m at {x1} m ({t1:.4} s), {h2:.5} m at {x2} m ({t2:.4} s); \
          speed {speed:.4} m/s (theory {c:.4})"
     );
-    // measured: crest -0.6 % at 0.8 m and -13 % at 1.3 m, speed +7.7 %
+    // measured: crest -0.7 % at 0.8 m and -4.8 % at 1.3 m, speed +1.0 %
     for h in [h1, h2] {
         assert!(
-            (h - SOLITARY_HEIGHT).abs() < 0.16 * SOLITARY_HEIGHT,
-            "crest {h} within 16 % of H (issue target 5 %)"
+            (h - SOLITARY_HEIGHT).abs() < 0.05 * SOLITARY_HEIGHT,
+            "crest {h} within 5 % of H"
         );
     }
     assert!(
-        (speed / c - 1.0).abs() < 0.10,
-        "speed {speed} vs {c} within 10 % (issue target 3 %)"
+        (speed / c - 1.0).abs() < 0.03,
+        "speed {speed} vs {c} within 3 %"
     );
 }
 
@@ -192,10 +192,10 @@ fn three_d_tank_centre_line_gauge_matches_2d() {
     }
     let ((t2, h2), (t3, h3)) = (crests[0], crests[1]);
     eprintln!("crest at {x} m: 2D {h2:.5} m at {t2:.4} s, 3D {h3:.5} m at {t3:.4} s");
-    // measured: 3D 5.4 % above 2D, 0.02 s later
+    // measured: 3D 2.4 % below 2D, 0.007 s later
     assert!(
-        (h3 / h2 - 1.0).abs() < 0.08,
-        "3D crest {h3} vs 2D {h2} within 8 % (issue target 5 %)"
+        (h3 / h2 - 1.0).abs() < 0.05,
+        "3D crest {h3} vs 2D {h2} within 5 %"
     );
     assert!((t3 - t2).abs() < 0.05, "3D crest time {t3} vs 2D {t2}");
 }

@@ -1,4 +1,5 @@
-//! Particle shifting (Lind et al. 2012, free-surface aware): dr_i = -A l0^2 grad C_i with
+//! Particle shifting (Lind et al. 2012, free-surface aware; strength growing with the distance
+//! travelled in the step, Xu et al. 2009): dr_i = -A l0^2 grad C_i with
 //! grad C_i = (D/n0) sum_j r_ij / |r_ij|^2 W(r_ij); at and next to the free surface only the
 //! tangential part is applied, so the surface does not diffuse outward.
 
@@ -16,6 +17,7 @@ pub fn shift<const D: usize>(
     w_small: &[f64],
     p: &mut Particles<D>,
     params: &ShiftingParams,
+    dt: f64,
     buf: &mut Vec<Vector<D>>,
 ) {
     let l0 = ops.l0;
@@ -45,7 +47,11 @@ pub fn shift<const D: usize>(
                 near_surface |= pr.surface[j] && pr.kind[j] == Kind::Fluid;
             }
             let grad_c = dim::scale(&grad_c, D as f64 / n0);
-            let mut dr = dim::scale(&grad_c, -params.coefficient * l0 * l0);
+            let travel = dim::norm(&pr.vel[i]) * dt / l0;
+            let a = (params.flow_coefficient * travel)
+                .min(params.max_coefficient)
+                .max(params.coefficient);
+            let mut dr = dim::scale(&grad_c, -a * l0 * l0);
             if near_surface {
                 // remove the part along the outward normal (-grad C)
                 let gn = dim::norm(&grad_c);
