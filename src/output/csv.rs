@@ -1,4 +1,7 @@
-//! Probe time series as CSV: a header line `time_s,<columns>`, then one row per sample.
+//! Probe time series as CSV: optional comment lines starting with `# `, a header line
+//! `time_s,<columns>`, then one row per sample (read them with e.g.
+//! `pandas.read_csv(f, comment="#")` or `numpy.genfromtxt(f, delimiter=",", names=True,
+//! comments="#", skip_header=<comment lines>)`).
 
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -8,8 +11,11 @@ pub struct CsvWriter {
 }
 
 impl CsvWriter {
-    pub fn create(path: &Path, columns: &[String]) -> std::io::Result<Self> {
+    pub fn create(path: &Path, comment: &[String], columns: &[String]) -> std::io::Result<Self> {
         let mut w = BufWriter::new(std::fs::File::create(path)?);
+        for line in comment {
+            writeln!(w, "# {line}")?;
+        }
         writeln!(w, "time_s,{}", columns.join(","))?;
         Ok(Self { w })
     }
