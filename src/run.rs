@@ -1,14 +1,16 @@
 //! Running a case into a run folder: the time loop with output times, probes and the summary.
 
 use crate::case::Case;
+use crate::case::Motion;
 use crate::error::RunError;
-use crate::output::plot::{self, Panel};
+use crate::output::plot::{self, Panel, Snapshot};
 use crate::output::summary::ParticleCounts;
 use crate::output::{CsvWriter, SnapshotSeries, Summary, write_summary};
 use crate::particles::Kind;
 use crate::pipeline::Simulation;
 use crate::probes::{
-    DamBreakFront, PressureProbe, Probe, ProbeContext, WaveGauge, crest, half_height_duration,
+    BodyForce, DamBreakFront, FILTER_WINDOW, PressureProbe, Probe, ProbeContext, WaveGauge,
+    centred_moving_average, crest, force_unit, half_height_duration,
 };
 use crate::step::timestep::land_on;
 use crate::waves::ExpectedWave;
@@ -71,9 +73,37 @@ fn to_array<const D: usize>(v: &[f64]) -> [f64; D] {
     a
 }
 
-/// The probes a case asks for.
+/// Summary-event prefix of solid `n`'s force probe: fixed solids (the structures under study)
+/// have events, unprefixed where the case has exactly one fixed solid, `<name>_` otherwise;
+/// moving solids (wavemakers) have none.
+fn force_events_prefix(case: &Case, n: usize) -> Option<String> {
+    let fixed = |b: &crate::case::SolidBlock| b.motion == Motion::Fixed;
+    let block = &case.solid[n];
+    if !fixed(block) {
+        None
+    } else if case.solid.iter().filter(|b| fixed(b)).count() == 1 {
+        Some(String::new())
+    } else {
+        Some(format!("{}_", block.name))
+    }
+}
+
+/// The probes a case asks for, and a force probe on every solid (body id > 0).
 pub fn case_probes<const D: usize>(case: &Case) -> Vec<Box<dyn Probe<D>>> {
     let mut probes: Vec<Box<dyn Probe<D>>> = vec![];
+    let rho_g = crate::dim::scale(
+        &crate::dim::gravity::<D>(case.fluid.gravity),
+        case.fluid.density,
+    );
+    for (n, b) in case.solid.iter().enumerate() {
+        probes.push(Box::new(BodyForce::<D>::new(
+            &b.name,
+            (n + 1) as i32,
+            rho_g,
+            case.output.probe_interval,
+            force_events_prefix(case, n),
+        )));
+    }
     if case.probes.front {
         probes.push(Box::new(DamBreakFront::default()));
     }
@@ -132,12 +162,19 @@ fn run_dim<const D: usize>(
     let mut writers = Vec::new();
     for pr in &probes {
         let path = dir.join("probes").join(format!("{}.csv", pr.name()));
-        writers
-            .push(CsvWriter::create(&path, &pr.columns()).map_err(|e| RunError::write(&path, e))?);
+        writers.push(
+            CsvWriter::create(&path, &pr.comment(), &pr.columns())
+                .map_err(|e| RunError::write(&path, e))?,
+        );
     }
     let mut snaps = SnapshotSeries::new(dir).map_err(|e| RunError::write(dir, e))?;
-    // first column of every probe, kept for the plots and the summary's events
-    let mut history: Vec<Vec<(f64, f64)>> = vec![vec![]; probes.len()];
+    // every probe's rows, kept for the end of the run, the plots and the summary's events
+    let mut history: Vec<Vec<(f64, Vec<f64>)>> = vec![vec![]; probes.len()];
+    let mut shots: Vec<f64> = case.output.snapshot_times.clone();
+    shots.sort_by(f64::total_cmp);
+    shots.dedup();
+    let mut n_shot = 0usize;
+    let mut warnings: Vec<String> = vec![];
 
     let out_every = case.output.interval;
     let probe_every = case.output.probe_interval;
@@ -154,6 +191,7 @@ fn run_dim<const D: usize>(
                     particles: &sim.particles,
                     l0: sim.l0,
                     time: t,
+                    sim: Some(&sim),
                 };
                 for ((pr, w), h) in probes
                     .iter_mut()
@@ -161,13 +199,20 @@ fn run_dim<const D: usize>(
                     .zip(history.iter_mut())
                 {
                     let row = pr.sample(&ctx);
-                    if let Some(&v) = row.first() {
-                        h.push((t, v));
-                    }
                     w.row(t, &row)
                         .map_err(|e| RunError::write(dir.join("probes"), e))?;
+                    h.push((t, row));
                 }
                 n_probe += 1;
+            }
+            while n_shot < shots.len() && shots[n_shot] < t - eps {
+                n_shot += 1; // before the start
+            }
+            if n_shot < shots.len() && (shots[n_shot] - t).abs() <= eps {
+                if let Err(e) = snapshot_plot(case, &sim, dir) {
+                    warn(&mut warnings, format!("snapshot plot at t = {t}: {e}"));
+                }
+                n_shot += 1;
             }
             if out_every > 0.0 && t + eps >= n_out as f64 * out_every {
                 snaps
@@ -185,6 +230,9 @@ fn run_dim<const D: usize>(
             let mut target = (n_probe as f64 * probe_every).min(end);
             if out_every > 0.0 {
                 target = target.min(n_out as f64 * out_every);
+            }
+            if let Some(&ts) = shots.get(n_shot) {
+                target = target.min(ts);
             }
             let dt = land_on(t, sim.courant_dt(), target);
             sim.advance(dt)?;
@@ -208,13 +256,35 @@ fn run_dim<const D: usize>(
     for w in writers.iter_mut() {
         let _ = w.flush();
     }
+    drop(writers);
+    // complete the probes' series (filtered columns), rewrite their files, collect events
+    for (pr, rows) in probes.iter_mut().zip(history.iter_mut()) {
+        if pr.finish(rows) {
+            let path = dir.join("probes").join(format!("{}.csv", pr.name()));
+            let rewrite = || -> std::io::Result<()> {
+                let mut w = CsvWriter::create(&path, &pr.comment(), &pr.columns())?;
+                for (t, row) in rows.iter() {
+                    w.row(*t, row)?;
+                }
+                w.flush()
+            };
+            if let Err(e) = rewrite() {
+                warn(&mut warnings, format!("rewriting {}: {e}", path.display()));
+            }
+        }
+        for (k, v) in pr.events(rows) {
+            summary.events.insert(k, v);
+        }
+    }
     summary.steps = sim.step;
     summary.simulated_time_s = sim.time;
     summary.wall_time_s = started.elapsed().as_secs_f64();
     summary.ppe_iterations_mean = sim.stats.ppe_iterations_mean();
     summary.ppe_iterations_max = sim.stats.ppe_iterations_max;
     summary.max_speed_end_m_per_s = sim.max_speed();
-    gauge_results(case, &probes, &history, dir, &mut summary)?;
+    gauge_results(case, &probes, &history, dir, &mut summary, &mut warnings);
+    force_plot::<D>(case, &probes, &history, dir, &mut warnings);
+    summary.warnings = warnings;
     summary.status = match &result {
         Ok(()) => "completed".into(),
         Err(e) => format!("failed: {e}"),
@@ -228,17 +298,18 @@ fn run_dim<const D: usize>(
 fn gauge_results<const D: usize>(
     case: &Case,
     probes: &[Box<dyn Probe<D>>],
-    history: &[Vec<(f64, f64)>],
+    history: &[Vec<(f64, Vec<f64>)>],
     dir: &Path,
     summary: &mut Summary,
-) -> Result<(), RunError> {
+    warnings: &mut Vec<String>,
+) {
     let expected = ExpectedWave::of(case);
     let mut panels = vec![];
     for g in &case.probes.gauge {
         let Some(k) = probes.iter().position(|p| p.name() == g.name) else {
             continue;
         };
-        let samples = &history[k];
+        let samples = &column(&history[k], 0);
         if let Some((t, eta)) = crest(samples) {
             summary.events.insert(format!("{}_crest_m", g.name), eta);
             summary.events.insert(format!("{}_crest_time_s", g.name), t);
@@ -268,11 +339,146 @@ fn gauge_results<const D: usize>(
         panels.push(panel);
     }
     if !panels.is_empty() && panels.iter().any(|p| p.measured.len() > 1) {
-        let plots = dir.join("plots");
-        std::fs::create_dir_all(&plots).map_err(|e| RunError::write(&plots, e))?;
-        let path = plots.join("gauges.png");
-        plot::time_series(&path, &panels)
-            .map_err(|e| RunError::write(&path, std::io::Error::other(e)))?;
+        let path = dir.join("plots").join("gauges.png");
+        if let Err(e) = std::fs::create_dir_all(dir.join("plots"))
+            .map_err(|e| e.to_string())
+            .and_then(|_| plot::time_series(&path, &panels))
+        {
+            warn(warnings, format!("plot {}: {e}", path.display()));
+        }
     }
-    Ok(())
+}
+
+/// A warning of the run: on stderr and in the summary (a failed plot never fails a run).
+fn warn(warnings: &mut Vec<String>, message: String) {
+    eprintln!("warning: {message}");
+    warnings.push(message);
+}
+
+/// Column `c` of a probe's rows as (time, value).
+fn column(rows: &[(f64, Vec<f64>)], c: usize) -> Vec<(f64, f64)> {
+    rows.iter()
+        .filter_map(|(t, r)| r.get(c).map(|&v| (*t, v)))
+        .collect()
+}
+
+/// `plots/force.png`: Fz and Fx on every fixed solid against time (raw, filtered, reaction
+/// form filtered the same way), the snapshot times marked.
+fn force_plot<const D: usize>(
+    case: &Case,
+    probes: &[Box<dyn Probe<D>>],
+    history: &[Vec<(f64, Vec<f64>)>],
+    dir: &Path,
+    warnings: &mut Vec<String>,
+) {
+    let u = force_unit(D).replace("_per_", "/");
+    let mut panels = vec![];
+    for b in case.solid.iter().filter(|b| b.motion == Motion::Fixed) {
+        let name = format!("force_{}", b.name);
+        let Some(k) = probes.iter().position(|p| p.name() == name) else {
+            continue;
+        };
+        let rows = &history[k];
+        if rows.len() < 2 {
+            continue;
+        }
+        for (axis, c) in [("Fz (up)", 1), ("Fx (along the wave)", 0)] {
+            let reaction = column(rows, 4 + c);
+            let (t, v): (Vec<f64>, Vec<f64>) = reaction.iter().copied().unzip();
+            let reaction_f: Vec<(f64, f64)> = t
+                .iter()
+                .copied()
+                .zip(centred_moving_average(&t, &v, FILTER_WINDOW))
+                .collect();
+            panels.push(Panel {
+                title: format!("{axis} on `{}`", b.name),
+                y_label: format!("{} ({u})", &axis[..2]),
+                measured: column(rows, 2 + c),
+                measured_label: format!("pressure integration, moving average {FILTER_WINDOW} s"),
+                others: vec![
+                    (
+                        "pressure integration, raw".into(),
+                        (190, 190, 190),
+                        column(rows, c),
+                    ),
+                    (
+                        format!("reaction form, moving average {FILTER_WINDOW} s"),
+                        (220, 120, 20),
+                        reaction_f,
+                    ),
+                ],
+                markers: case.output.snapshot_times.clone(),
+                ..Default::default()
+            });
+        }
+    }
+    if panels.is_empty() {
+        return;
+    }
+    let path = dir.join("plots").join("force.png");
+    if let Err(e) = std::fs::create_dir_all(dir.join("plots"))
+        .map_err(|e| e.to_string())
+        .and_then(|_| plot::time_series(&path, &panels))
+    {
+        warn(warnings, format!("plot {}: {e}", path.display()));
+    }
+}
+
+/// `plots/snapshot_<t>.png`: the particles coloured by pressure, the fixed solids outlined, in
+/// a window around them (the whole tank where there are none); in 3D the slab of particles
+/// within l0 of the tank's centre plane y = width / 2.
+fn snapshot_plot<const D: usize>(
+    case: &Case,
+    sim: &Simulation<D>,
+    dir: &Path,
+) -> Result<(), String> {
+    let l0 = case.l0;
+    let cell = |v: f64| (v / l0).round() * l0;
+    let fixed: Vec<_> = case
+        .solid
+        .iter()
+        .filter(|b| b.motion == Motion::Fixed)
+        .collect();
+    let outlines: Vec<(f64, f64, f64, f64)> = fixed
+        .iter()
+        .map(|b| {
+            (
+                cell(b.min[0]),
+                cell(b.min[D - 1]),
+                cell(b.max[0]),
+                cell(b.max[D - 1]),
+            )
+        })
+        .collect();
+    let (mut x0, mut x1) = (-3.0 * l0, case.tank.length + 3.0 * l0);
+    if !outlines.is_empty() {
+        let lo = outlines.iter().map(|o| o.0).fold(f64::MAX, f64::min);
+        let hi = outlines.iter().map(|o| o.2).fold(f64::MIN, f64::max);
+        x0 = (lo - 0.3).max(x0);
+        x1 = (hi + 0.3).min(x1);
+    }
+    let p = &sim.particles;
+    let yc = 0.5 * case.tank.width;
+    let particles = (0..p.len())
+        .filter(|&i| D == 2 || (p.pos[i][1] - yc).abs() < l0)
+        .map(|i| {
+            let kind = match (p.kind[i], p.body[i]) {
+                (Kind::Fluid, _) => 0,
+                (_, 0) => 1,
+                _ => 2,
+            };
+            (p.pos[i][0], p.pos[i][D - 1], p.pressure[i], kind)
+        })
+        .collect();
+    let snap = Snapshot {
+        title: format!("{}: t = {:.3} s", case.name, sim.time),
+        x: (x0, x1),
+        z: (-3.0 * l0, case.tank.height),
+        size: l0,
+        particles,
+        outlines,
+    };
+    let plots = dir.join("plots");
+    std::fs::create_dir_all(&plots).map_err(|e| e.to_string())?;
+    plot::particle_snapshot(&plots.join(format!("snapshot_{:.3}.png", sim.time)), &snap)
 }

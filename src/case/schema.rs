@@ -152,13 +152,16 @@ pub struct SolitaryInit {
     pub theory: Theory,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OutputParams {
     /// Interval of particle snapshots (s); 0 writes none.
     pub interval: f64,
     /// Interval of probe samples (s).
     pub probe_interval: f64,
+    /// Times (s) of the particle plots `plots/snapshot_<t>.png` (particles coloured by
+    /// pressure); the time step lands on them exactly. They are marked on `plots/force.png`.
+    pub snapshot_times: Vec<f64>,
 }
 
 impl Default for OutputParams {
@@ -166,6 +169,7 @@ impl Default for OutputParams {
         Self {
             interval: 0.05,
             probe_interval: 0.005,
+            snapshot_times: vec![],
         }
     }
 }

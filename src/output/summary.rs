@@ -28,6 +28,9 @@ pub struct Summary {
     pub max_speed_end_m_per_s: f64,
     pub status: String,
     pub events: BTreeMap<String, f64>,
+    /// What went wrong without failing the run (a plot that could not be drawn).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 pub fn write_summary(path: &Path, s: &Summary) -> std::io::Result<()> {
