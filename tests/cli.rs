@@ -278,7 +278,8 @@ fn assert_complete_run_folder(out: &Path) {
     assert!(!csvs.is_empty(), "no probes/*.csv");
     for c in &csvs {
         let t = std::fs::read_to_string(c).unwrap();
-        let header = t.lines().next().unwrap_or("");
+        // comment lines (`# ...`) may precede the header
+        let header = t.lines().find(|l| !l.starts_with('#')).unwrap_or("");
         assert!(
             header.starts_with("time_s"),
             "{}: header `{header}`",
@@ -539,4 +540,121 @@ fn motion_table_with_time_going_back_is_refused() {
     assert!(o.status.success(), "{}", text(&o.stderr));
     let resolved = std::fs::read_to_string(out.join("case.toml")).unwrap();
     assert!(resolved.contains(table.to_str().unwrap()), "{resolved}");
+}
+
+// the plate of case 4 (issue 4): bad placements are refused; a coarse run writes the force
+// probe, its events and the plots
+
+#[test]
+fn plate_intersecting_the_tank_walls_is_refused() {
+    let err = refused_set(
+        "plate-walls",
+        "solitary-plate-2d",
+        &["solid.1.max=[2.6, 0.152]"],
+        &["solitary-plate-2d", "solid.1", "intersects the tank walls"],
+    );
+    assert!(err.contains("coordinate 0"), "{err}");
+}
+
+#[test]
+fn plate_intersecting_the_still_water_is_refused() {
+    let err = refused_set(
+        "plate-water",
+        "solitary-plate-2d",
+        &["solid.1.min=[1.1, 0.1]"],
+        &[
+            "solitary-plate-2d",
+            "solid.1",
+            "overlaps the still water",
+            "water.0",
+        ],
+    );
+    assert!(err.contains("plate"), "{err}");
+}
+
+#[test]
+fn plate_outside_the_tank_is_refused() {
+    refused_set(
+        "plate-outside",
+        "solitary-plate-2d",
+        &["solid.1.min=[3.0, 0.14]", "solid.1.max=[3.3, 0.152]"],
+        &["solitary-plate-2d", "solid.1", "lies outside the tank"],
+    );
+    // above the tank's walls is outside too
+    refused_set(
+        "plate-above",
+        "solitary-plate-2d",
+        &["solid.1.min=[1.1, 0.3]", "solid.1.max=[1.4, 0.32]"],
+        &["solid.1", "lies outside the tank"],
+    );
+}
+
+#[test]
+fn plate_thinner_than_two_layers_is_refused() {
+    refused_set(
+        "plate-thin",
+        "solitary-plate-2d",
+        &["l0=0.02"],
+        &["solid.1", "at least 2"],
+    );
+}
+
+#[test]
+fn plate_preset_runs_coarse_with_force_probe_and_snapshot() {
+    let s = Scratch::new("plate-run");
+    let out = s.path("out");
+    let o = mps(
+        &[
+            "run",
+            "solitary-plate-2d",
+            "--set",
+            "l0=0.008",
+            "--set",
+            "end_time=0.012",
+            "--set",
+            "output.snapshot_times=[0.005]",
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            "1",
+        ],
+        &s.0,
+    );
+    assert!(o.status.success(), "run failed:\n{}", text(&o.stderr));
+    assert_complete_run_folder(&out);
+    let csv = std::fs::read_to_string(out.join("probes/force_plate.csv")).unwrap();
+    let mut lines = csv.lines();
+    let first = lines.next().unwrap();
+    assert!(first.starts_with("# force on body `plate`"), "{first}");
+    let filter = lines.next().unwrap();
+    assert!(
+        filter.starts_with("# filtered: centred moving average") && filter.contains("0.02 s"),
+        "{filter}"
+    );
+    assert_eq!(
+        lines.next().unwrap(),
+        "time_s,fx_N_per_m,fz_N_per_m,fx_N_per_m_filtered,fz_N_per_m_filtered,\
+         fx_N_per_m_reaction,fz_N_per_m_reaction"
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
+        .collect();
+    assert!(rows.len() >= 6, "{} rows", rows.len());
+    // dry plate: zero force; the filtered columns were filled in at the end
+    for r in &rows {
+        assert_eq!(r.len(), 7);
+        assert!(r[1..].iter().all(|v| *v == 0.0), "{r:?}");
+    }
+    // the wavemaker has its force file too
+    assert!(out.join("probes/force_piston.csv").is_file());
+    for f in ["force.png", "gauges.png", "snapshot_0.005.png"] {
+        assert!(out.join("plots").join(f).is_file(), "plots/{f} missing");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(summary.get("warnings").is_none(), "{summary}");
+    let ev = &summary["events"];
+    // extrema of a dry plate are zero; no contact yet
+    assert_eq!(ev["fz_max_N_per_m"].as_f64(), Some(0.0), "{ev}");
+    assert!(ev.get("first_contact_s").is_none(), "{ev}");
 }

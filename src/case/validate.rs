@@ -55,7 +55,15 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
     };
     let axes = if d == 2 { "(x, z)" } else { "(x, y, z)" };
     let l0 = case.l0;
-    let check_box = |key: &str, min: &[f64], max: &[f64], inside: bool| -> Result<(), CaseError> {
+    // where a block must lie: water inside the tank; a moving solid (a wavemaker) touching or
+    // overlapping it (it may replace a wall); a fixed solid (a structure) inside it
+    #[derive(Clone, Copy, PartialEq)]
+    enum Place {
+        Water,
+        Moving,
+        Fixed,
+    }
+    let check_box = |key: &str, min: &[f64], max: &[f64], place: Place| -> Result<(), CaseError> {
         if min.len() != d || max.len() != d {
             return fail(
                 key,
@@ -79,28 +87,44 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
                     ),
                 );
             }
-            let across = (max[k] - min[k]) / l0;
-            if across < 4.0 - 1e-9 {
-                return fail(
-                    key,
-                    format!(
-                        "l0 = {l0} leaves {:.1} particles across coordinate {k} of this block; at least 4 are needed (decrease l0 or enlarge the block)",
-                        across
-                    ),
-                );
-            }
-            let outside = if inside {
-                min[k] < -1e-9 * size[k] || max[k] > size[k] * (1.0 + 1e-9)
+            if place == Place::Water {
+                let across = (max[k] - min[k]) / l0;
+                if across < 4.0 - 1e-9 {
+                    return fail(
+                        key,
+                        format!(
+                            "l0 = {l0} leaves {:.1} particles across coordinate {k} of this block; at least 4 are needed (decrease l0 or enlarge the block)",
+                            across
+                        ),
+                    );
+                }
             } else {
-                // a solid must touch or overlap the tank's inner region
-                max[k] < -1e-9 * size[k] || min[k] > size[k] * (1.0 + 1e-9)
+                // a solid is built on the lattice lines nearest its faces: a wall layer on each
+                // of two opposite faces needs two cells
+                let cells = (max[k] / l0).round() - (min[k] / l0).round();
+                if cells < 2.0 {
+                    return fail(
+                        key,
+                        format!(
+                            "l0 = {l0} builds {cells} particle layers across coordinate {k} of this solid ([{}, {}] snapped to the lattice); at least 2 are needed (decrease l0 or enlarge the block)",
+                            min[k], max[k]
+                        ),
+                    );
+                }
+            }
+            let tol = 1e-9 * size[k];
+            let outside = max[k] < -tol || min[k] > size[k] + tol;
+            let beyond = min[k] < -tol || max[k] > size[k] + tol;
+            let message = match place {
+                Place::Water | Place::Fixed if outside => Some("lies outside"),
+                Place::Water if beyond => Some("lies outside"),
+                Place::Fixed if beyond => Some(
+                    "intersects the tank walls (a fixed solid must lie inside the tank; only a moving solid may replace a wall)",
+                ),
+                Place::Moving if outside => Some("does not touch"),
+                _ => None,
             };
-            if outside {
-                let what = if inside {
-                    "lies outside"
-                } else {
-                    "does not touch"
-                };
+            if let Some(what) = message {
                 return fail(
                     key,
                     format!(
@@ -116,10 +140,31 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
         return fail("water", "expected at least one [[water]] block".into());
     }
     for (n, b) in case.water.iter().enumerate() {
-        check_box(&format!("water.{n}"), &b.min, &b.max, true)?;
+        check_box(&format!("water.{n}"), &b.min, &b.max, Place::Water)?;
     }
     for (n, b) in case.solid.iter().enumerate() {
-        check_box(&format!("solid.{n}"), &b.min, &b.max, false)?;
+        let fixed = b.motion == Motion::Fixed;
+        let place = if fixed { Place::Fixed } else { Place::Moving };
+        check_box(&format!("solid.{n}"), &b.min, &b.max, place)?;
+        if fixed {
+            // a structure above or beside the water must not cut into the still water (the
+            // builder would carve the water around it): compare the cells as built
+            let cells = |v: f64| (v / l0).round();
+            for (m, w) in case.water.iter().enumerate() {
+                let overlap = (0..d).all(|k| {
+                    cells(b.min[k]).max(cells(w.min[k])) < cells(b.max[k]).min(cells(w.max[k]))
+                });
+                if overlap {
+                    return fail(
+                        &format!("solid.{n}"),
+                        format!(
+                            "the fixed solid `{}` [{:?}, {:?}] overlaps the still water of water.{m} [{:?}, {:?}] (at l0 = {l0}); a fixed solid must lie clear of the water (e.g. a plate above the still-water level)",
+                            b.name, b.min, b.max, w.min, w.max
+                        ),
+                    );
+                }
+            }
+        }
         if b.name.trim().is_empty() {
             return fail(
                 &format!("solid.{n}.name"),
