@@ -21,6 +21,10 @@ pub const PRESETS: &[(&str, &str)] = &[
         "solitary-wave",
         "case 3: solitary wave H = 0.0343 m on d = 0.114 m from a Goring piston, gauges at 0.61 and 1.10 m (2D, l0 = 2 mm)",
     ),
+    (
+        "solitary-plate-2d",
+        "case 4: the case-3 wave on a fixed flat plate 0.0254 m above the still water, leading edge at 1.10 m; forces on the plate (2D, l0 = 2 mm)",
+    ),
 ];
 
 /// A preset by name.
@@ -30,6 +34,7 @@ pub fn preset(name: &str) -> Option<Case> {
         "dam-break" => Some(dam_break(0.146, 0.146 / 40.0)),
         "dam-break-lobovsky" => Some(dam_break_lobovsky()),
         "solitary-wave" => Some(solitary_wave(2, 0.002)),
+        "solitary-plate-2d" => Some(solitary_plate(2, 0.002)),
         _ => None,
     }
 }
@@ -202,4 +207,111 @@ pub fn solitary_wave(dim: u8, l0: f64) -> Case {
     c.output.interval = 0.05;
     c.output.probe_interval = 0.002;
     c
+}
+
+/// The plate of cases 4-5 (Seiffert, Hayatdavoodi & Ertekin 2014, the laboratory's inch values):
+/// length along x, thickness, clearance of its underside above the still water, leading edge.
+pub const PLATE_LENGTH: f64 = 0.305;
+pub const PLATE_THICKNESS: f64 = 0.0127;
+pub const PLATE_CLEARANCE: f64 = 0.0254;
+pub const PLATE_LEADING_EDGE: f64 = 1.10;
+/// Width of the plate in 3D (case 5), centred in the 0.2 m wide tank.
+pub const PLATE_WIDTH_3D: f64 = 0.1;
+/// The paper's stages t0..t4 (s from the piston's start, its Fig. 4-6): first contact, water
+/// over the top and overturning, the jump in Fz, green water, the crest leaving.
+pub const PLATE_PAPER_TIMES: [f64; 5] = [1.575, 1.75, 1.8, 2.0, 2.35];
+
+/// Case 4 (2D) and case 5 (3D): case 3 plus a fixed flat plate, its underside at z = d + s,
+/// leading edge at x = 1.10 m, to 2.6 s; particle plots at the paper's t0..t4.
+///
+/// The plate is given by its physical faces; the builder snaps every face of a block to the
+/// lattice line nearest to it at the case's l0 (so `--set l0=...` re-snaps it), and the still
+/// water is built as whole layers (`Case::depth`). For d = 0.114 and d + s = 0.1394 this
+/// keeps the clearance at the whole number of layers nearest s / l0 and the thickness at the
+/// nearest whole number of layers (at least 2, a wall layer on each face); a face half-way
+/// between two lines goes up (1.10 m at l0 = 8 mm, 1.405 m at 2 mm):
+///
+/// | l0 | water as built | underside | clearance | thickness | x (leading - trailing) |
+/// |---|---|---|---|---|---|
+/// | 0.002 | 0.114 | 0.140 | 0.026 (13 l0) | 0.012 (6 l0) | 1.100 - 1.406 |
+/// | 0.004 | 0.116 | 0.140 | 0.024 (6 l0) | 0.012 (3 l0) | 1.100 - 1.404 |
+/// | 0.008 | 0.112 | 0.136 | 0.024 (3 l0) | 0.016 (2 l0) | 1.104 - 1.408 |
+///
+/// In 3D the tank is 0.2 m wide and the plate spans y = 0.05 to 0.15 m.
+pub fn solitary_plate(dim: u8, l0: f64) -> Case {
+    let mut c = solitary_wave(dim, l0);
+    c.name = format!("solitary-plate-{dim}d");
+    c.description = if dim == 2 {
+        PRESETS[4].1.into()
+    } else {
+        "case 5: the case-4 plate (0.1 m wide, centred) in a 0.2 m wide tank (3D)".into()
+    };
+    let (y0, y1) = (
+        0.5 * (c.tank.width - PLATE_WIDTH_3D),
+        0.5 * (c.tank.width + PLATE_WIDTH_3D),
+    );
+    let z0 = SOLITARY_DEPTH + PLATE_CLEARANCE;
+    c.solid.push(SolidBlock {
+        name: "plate".into(),
+        min: pt(dim, PLATE_LEADING_EDGE, y0, z0),
+        max: pt(
+            dim,
+            PLATE_LEADING_EDGE + PLATE_LENGTH,
+            y1,
+            z0 + PLATE_THICKNESS,
+        ),
+        motion: Motion::Fixed,
+    });
+    c.end_time = 2.6;
+    c.output.snapshot_times = PLATE_PAPER_TIMES.to_vec();
+    c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::particles::Kind;
+
+    /// The plate as built: (x of the leading and trailing faces, underside, top), from the
+    /// centres of its wall particles.
+    fn plate_faces(l0: f64) -> (f64, f64, f64, f64) {
+        let c = solitary_plate(2, l0);
+        let built = crate::case::build::<2>(&c);
+        let p = &built.particles;
+        let (mut x0, mut x1, mut z0, mut z1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for i in 0..p.len() {
+            if p.body[i] == 2 && p.kind[i] == Kind::Wall {
+                x0 = x0.min(p.pos[i][0] - 0.5 * l0);
+                x1 = x1.max(p.pos[i][0] + 0.5 * l0);
+                z0 = z0.min(p.pos[i][1] - 0.5 * l0);
+                z1 = z1.max(p.pos[i][1] + 0.5 * l0);
+            }
+        }
+        (x0, x1, z0, z1)
+    }
+
+    #[test]
+    fn the_plate_snaps_to_the_lattice_as_documented() {
+        // (l0, water as built, underside, top, trailing and leading edges): the table of
+        // `solitary_plate` (at 8 mm the leading edge, 137.5 l0, rounds up)
+        for (l0, d, z0, z1, x1, x0) in [
+            (0.002, 0.114, 0.140, 0.152, 1.406, 1.1),
+            (0.004, 0.116, 0.140, 0.152, 1.404, 1.1),
+            (0.008, 0.112, 0.136, 0.152, 1.408, 1.104),
+        ] {
+            let c = solitary_plate(2, l0);
+            assert!(
+                (c.depth() - d).abs() < 1e-12,
+                "l0 {l0}: depth {}",
+                c.depth()
+            );
+            let f = plate_faces(l0);
+            let near = |a: f64, b: f64| (a - b).abs() < 1e-9;
+            assert!(
+                near(f.0, x0) && near(f.1, x1) && near(f.2, z0) && near(f.3, z1),
+                "l0 {l0}: {f:?}"
+            );
+            crate::case::validate(&c, "test").expect("valid at every documented l0");
+        }
+    }
 }
