@@ -171,6 +171,13 @@ pub struct MethodParams {
     pub compressibility: f64,
     /// Set negative pressure to zero after the solve.
     pub clamp_negative_pressure: bool,
+    /// With the clamp, also set the negative pressures of the fixed solid blocks (plates; not
+    /// the tank, not a moving piston: walls at the waterline) to zero: a plate above the water, its pressure extrapolated
+    /// hydrostatically from the surface below, does not suck the water onto it (with the
+    /// suction, green water on the plate of case 4 blew the run up near 2 s). The tank's walls
+    /// keep their waterline suction, which the still tank's equilibrium needs (clamping it too
+    /// raised the still tank's rms speed at 10 s from 5.7e-4 to 1.3e-3 m/s).
+    pub clamp_wall_pressure: bool,
     pub collision: CollisionParams,
     pub shifting: ShiftingParams,
     /// Strength of the velocity filter per step (0 turns it off).
@@ -198,6 +205,7 @@ impl Default for MethodParams {
             gamma: 0.01,
             compressibility: 0.0,
             clamp_negative_pressure: true,
+            clamp_wall_pressure: true,
             collision: CollisionParams::default(),
             shifting: ShiftingParams::default(),
             velocity_filter: 0.05,

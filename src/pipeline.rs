@@ -52,6 +52,9 @@ pub struct Simulation<const D: usize> {
     pub dt_max: f64,
     /// A fluid speed above this stops the run as blown up (m/s).
     pub speed_limit: f64,
+    /// By body id: a fixed block (not the tank) whose negative pressures are clamped
+    /// (`method.clamp_wall_pressure`).
+    clamped_bodies: Vec<bool>,
     buf_a: Vec<Vector<D>>,
     buf_b: Vec<Vector<D>>,
 }
@@ -76,6 +79,13 @@ impl<const D: usize> Simulation<D> {
                 }
             })?);
         }
+        // fixed blocks lie clear of the still water (validation); the tank and the moving
+        // blocks (pistons) are walls at the waterline and keep its suction
+        let clamped_bodies = motions
+            .iter()
+            .enumerate()
+            .map(|(b, m)| b > 0 && matches!(m, MotionLaw::Fixed))
+            .collect();
         let bodies = Bodies::new(&built.particles, &built.bodies, motions);
         let method = case.method.clone();
         let re_lap = if D == 2 {
@@ -112,6 +122,7 @@ impl<const D: usize> Simulation<D> {
             // free fall from 20 times the tank height: no physical flow of the case gets there
             speed_limit: (2.0 * g.max(1.0) * 20.0 * case.tank.height).sqrt(),
             method,
+            clamped_bodies,
             buf_a: vec![],
             buf_b: vec![],
         };
@@ -217,6 +228,7 @@ impl<const D: usize> Simulation<D> {
                     rho: self.rho,
                     dt,
                     gravity: self.gravity,
+                    clamped_bodies: &self.clamped_bodies,
                 },
             )
             .map_err(|source| RunError::Solver {

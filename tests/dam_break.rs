@@ -55,7 +55,7 @@ fn dam_break_front_follows_martin_moyce_and_scales() {
     }
     eprintln!("mean |error| {:.2} %", 100.0 * mean);
     // What the default scheme reaches today (README, "Validation status"): the front runs
-    // 9-21 % ahead of the experiment, mean 13.7 %, advancing late at the ideal (Ritter) speed
+    // 1-22 % ahead of the experiment, mean 13.9 %, advancing late at the ideal (Ritter) speed
     // 2 sqrt(g a) where the experiment is ~7 % slower; the target (mean 5 %, 8 % late)
     // is not met. These bounds guard against regressions, not the target.
     assert!(mean < 0.16, "mean front error {mean}");

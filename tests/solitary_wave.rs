@@ -139,7 +139,7 @@ fn solitary_initial_condition_propagates_with_its_height_and_speed() {
         "crest {h1:.5} m at {x1} m ({t1:.4} s), {h2:.5} m at {x2} m ({t2:.4} s); \
          speed {speed:.4} m/s (theory {c:.4})"
     );
-    // measured: crest -0.7 % at 0.8 m and -4.8 % at 1.3 m, speed +1.0 %
+    // measured: crest -0.8 % at 0.8 m and -4.7 % at 1.3 m, speed +0.9 %
     for h in [h1, h2] {
         assert!(
             (h - SOLITARY_HEIGHT).abs() < 0.05 * SOLITARY_HEIGHT,
@@ -192,7 +192,7 @@ fn three_d_tank_centre_line_gauge_matches_2d() {
     }
     let ((t2, h2), (t3, h3)) = (crests[0], crests[1]);
     eprintln!("crest at {x} m: 2D {h2:.5} m at {t2:.4} s, 3D {h3:.5} m at {t3:.4} s");
-    // measured: 3D 2.4 % below 2D, 0.007 s later
+    // measured: 3D 0.5 % below 2D, 0.012 s later
     assert!(
         (h3 / h2 - 1.0).abs() < 0.05,
         "3D crest {h3} vs 2D {h2} within 5 %"

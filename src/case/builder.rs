@@ -15,7 +15,11 @@ pub struct Built<const D: usize> {
 }
 
 /// Visit every integer point of the box lo..hi (hi exclusive).
-fn for_each_point<const D: usize>(lo: [i64; D], hi: [i64; D], mut f: impl FnMut([i64; D])) {
+pub(crate) fn for_each_point<const D: usize>(
+    lo: [i64; D],
+    hi: [i64; D],
+    mut f: impl FnMut([i64; D]),
+) {
     if (0..D).any(|k| hi[k] <= lo[k]) {
         return;
     }

@@ -7,6 +7,8 @@ pub mod presets;
 mod schema;
 mod validate;
 
+#[cfg(test)]
+pub(crate) use builder::for_each_point;
 pub use builder::{Built, build};
 pub use load::{apply_set, load_file, load_preset, resolve};
 pub use presets::{PRESETS, preset};

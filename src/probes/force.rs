@@ -393,8 +393,7 @@ mod tests {
 
     /// A rectangle (2D) of solid cells lo..hi with the builder's wall/dummy layout and normals.
     fn block<const D: usize>(p: &mut Particles<D>, lo: [i64; D], hi: [i64; D], l0: f64) {
-        let mut idx = lo;
-        loop {
+        crate::case::for_each_point(lo, hi, |idx| {
             let mut depth = i64::MAX;
             for k in 0..D {
                 depth = depth.min(idx[k] - lo[k]).min(hi[k] - 1 - idx[k]);
@@ -411,19 +410,7 @@ mod tests {
             let pos: [f64; D] = std::array::from_fn(|k| (idx[k] as f64 + 0.5) * l0);
             let kind = if depth == 0 { Kind::Wall } else { Kind::Dummy };
             p.push(pos, kind, 1, normal);
-            let mut k = 0;
-            loop {
-                idx[k] += 1;
-                if idx[k] < hi[k] {
-                    break;
-                }
-                idx[k] = lo[k];
-                k += 1;
-                if k == D {
-                    return;
-                }
-            }
-        }
+        });
     }
 
     fn check_uniform_and_buoyancy<const D: usize>(lo: [i64; D], hi: [i64; D]) {

@@ -11,7 +11,9 @@
 //! sum_j a_sj (P_s - P_j) = sum_j a_sj [rho g.(r_s - r_j) + (rho/dt) (U_j.n)((r_s - r_j).n)],
 //! the wall condition dP/dn = rho g.n + (rho/dt) U.n averaged with the Laplacian weights
 //! (U_j = V^k_j - V_s the velocity of a fluid neighbour relative to the wall, n the wall's unit
-//! normal into the body; solid neighbours contribute the hydrostatic offset only). The fluid
+//! normal into the body, less the approach min(U.n, (d_n - l0)/dt) that the neighbour's gap
+//! beyond one lattice spacing absorbs within the step; solid neighbours contribute the
+//! hydrostatic offset only). The fluid
 //! rows' divergence then sums over fluid only.
 
 use crate::dim;
@@ -43,10 +45,12 @@ pub struct PressureSystem {
 
 /// Physical inputs of one assembly.
 #[derive(Debug, Clone, Copy)]
-pub struct PressureInputs<const D: usize> {
+pub struct PressureInputs<'a, const D: usize> {
     pub rho: f64,
     pub dt: f64,
     pub gravity: [f64; D],
+    /// Bodies whose negative pressures are clamped with `clamp_wall_pressure` (by body id).
+    pub clamped_bodies: &'a [bool],
 }
 
 impl PressureSystem {
@@ -62,7 +66,7 @@ impl PressureSystem {
         w_lap: &[f64],
         p: &mut Particles<D>,
         method: &MethodParams,
-        inp: PressureInputs<D>,
+        inp: PressureInputs<'_, D>,
     ) -> Result<(SolveReport, usize), SolverError> {
         let mut isolated = 0;
         loop {
@@ -85,12 +89,18 @@ impl PressureSystem {
             .solver
             .solve(&method.solver, &self.matrix, &self.rhs, &mut self.x)?;
         let clamp = method.clamp_negative_pressure;
-        let (unknown, x, kind) = (&self.unknown, &self.x, &p.kind);
+        let clamp_solids = method.clamp_wall_pressure;
+        let (unknown, x, kind, body) = (&self.unknown, &self.x, &p.kind, &p.body);
         p.pressure.par_iter_mut().enumerate().for_each(|(i, pr)| {
             let u = unknown[i];
             *pr = if u == NONE {
                 0.0
-            } else if clamp && kind[i] == Kind::Fluid {
+            } else if clamp
+                && (kind[i] == Kind::Fluid
+                    || (clamp_solids
+                        && usize::try_from(body[i])
+                            .is_ok_and(|b| inp.clamped_bodies.get(b) == Some(&true))))
+            {
                 x[u as usize].max(0.0)
             } else {
                 x[u as usize]
@@ -147,7 +157,7 @@ impl PressureSystem {
         w_lap: &[f64],
         p: &Particles<D>,
         method: &MethodParams,
-        inp: PressureInputs<D>,
+        inp: PressureInputs<'_, D>,
     ) {
         let coef = ops.lap_coefficient();
         let diag_extra = inp.rho * method.compressibility / (inp.dt * inp.dt);
@@ -202,6 +212,7 @@ impl PressureSystem {
         let n0 = ops.n0();
         let extrapolated = method.wall_pressure == WallPressure::Extrapolated;
         let g_dt = dim::scale(&inp.gravity, dt);
+        let l0 = ops.l0;
         self.rhs.clear();
         self.rhs.resize(particle.len(), 0.0);
         self.rhs
@@ -241,9 +252,14 @@ impl PressureSystem {
                         let d = dim::sub(&p.pos[i], &p.pos[j]);
                         let mut term = dim::dot(&g_dt, &d);
                         if p.kind[j] == Kind::Fluid {
-                            // V^k of the fluid neighbour (V* - g dt) relative to the wall
+                            // V^k of the fluid neighbour (V* - g dt) relative to the wall,
+                            // less the approach its gap beyond the lattice spacing absorbs
+                            // within the step: water still rising towards a plate is not
+                            // stopped before it touches
                             let rel = dim::sub(&dim::sub(&p.vel[j], &g_dt), &p.vel[i]);
-                            term += dim::dot(&rel, &n_hat) * dim::dot(&d, &n_hat);
+                            let (u_n, d_n) = (dim::dot(&rel, &n_hat), dim::dot(&d, &n_hat));
+                            let absorbed = u_n.clamp(0.0, (d_n - l0).max(0.0) / dt);
+                            term += (u_n - absorbed) * d_n;
                         }
                         s += coef * w_lap[q] * term;
                     }
