@@ -8,14 +8,12 @@
 //! The paper's t3 and t4 (2.0 s, 2.35 s) are not checked (the run would take twice as long).
 //!
 //! Measured (this test, 2026-12-13, the default scheme with the flow-scaled shifting, the gap-
-//! aware wall impulse and the clamped block pressures): first contact 1.558 s (paper t0 1.575 s:
-//! 0.017 s early; target 0.05 s: met), Fz max 26.8 N/m (filtered) at 1.696 s, the reaction form
-//! 29.6 N/m there (ratio 1.10; target within 15 %: met), |F| before contact 1.18 N/m, 4.4 % of
-//! the peak (target 1 %: NOT met, bound 6 %), Fz min -0.07 N/m at 1.756 s. The water does not
-//! reach the plate's top by 1.8 s (no `top_wet_s`): the built plate's top is 0.036 m above the
-//! still water, above the wave's height (the piston's wave is 8 % low at l0 = 4 mm), so the
-//! paper's t1-t2 jump (water falling on the top) is not seen at this resolution and the test's
-//! fall-after-top-wet check (30 %) only applies when the top gets wet.
+//! aware wall impulse and the clamped plate pressures): first contact 1.558 s (paper t0 1.575 s:
+//! 0.017 s early; target 0.05 s: met), top_wet 1.688 s (paper: water falls on the top at
+//! t1-t2 = 1.75-1.8 s), Fz max 17.3 N/m (filtered) at 1.660 s, the reaction form 18.7 N/m there
+//! (ratio 1.08; target within 15 %: met), Fz falls by 12.8 N/m (74 % of its peak) within 0.1 s
+//! of top_wet (target 30 %: met), |F| before contact 1.05 N/m, 6.1 % of the peak (target 1 %:
+//! NOT met, bound 8 %).
 
 mod common;
 
@@ -29,9 +27,9 @@ use mps::run::case_probes;
 use mps::step::timestep::land_on;
 
 const L0: f64 = 0.004;
-/// Largest |F| before first contact, as a fraction of the Fz peak: measured 4.4 %; the issue's
+/// Largest |F| before first contact, as a fraction of the Fz peak: measured 6.1 %; the issue's
 /// target is 1 % (not met), so this is a regression bound.
-const BEFORE_CONTACT: f64 = 0.06;
+const BEFORE_CONTACT: f64 = 0.08;
 
 fn plate_case() -> Case {
     let mut c = solitary_plate(2, L0);

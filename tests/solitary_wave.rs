@@ -5,7 +5,7 @@
 //! The exact checks (still tank before the piston moves, fluid volume, no particle lost) are
 //! those of issue 3. The wave's crest, arrival and width are checked against the theory with
 //! the issue's targets (arrival 0.03 s, width 10 %; initial wave: crest 5 %, speed 3 %), except
-//! the piston wave's crest: 8 % low at this resolution against the target of 6 %, so its bound
+//! the piston wave's crest: 7 % low at this resolution against the target of 6 %, so its bound
 //! is 10 %, a regression bound, not a claim that the target is met (README, "Solitary waves").
 
 mod common;
@@ -87,7 +87,7 @@ fn piston_wave_at_the_first_gauge_matches_the_theory() {
         "gauge {x}: crest {eta:.5} m (H {SOLITARY_HEIGHT}) at {t:.4} s (theory {t_theory:.4}), \
          half-height duration {width:.4} s (theory {width_theory:.4})"
     );
-    // measured: crest -8.0 %, arrival +0.0025 s, half-height duration +8.2 %
+    // measured: crest -7.3 %, arrival +0.006 s, half-height duration +8.2 %
     assert!(
         (eta - SOLITARY_HEIGHT).abs() < 0.10 * SOLITARY_HEIGHT,
         "crest {eta} within 10 % of H (issue target 6 %)"
