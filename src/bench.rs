@@ -2,6 +2,7 @@
 
 use crate::case::Case;
 use crate::pipeline::Simulation;
+use crate::timing::StageTimes;
 use std::time::Instant;
 
 /// What one timed run measured.
@@ -14,6 +15,10 @@ pub struct BenchResult {
     pub us_per_particle_step: f64,
     pub ppe_iterations_mean: f64,
     pub ppe_iterations_max: usize,
+    /// Multigrid hierarchies built (`cg-amg`).
+    pub hierarchy_builds: usize,
+    /// Wall time per stage.
+    pub stages: StageTimes,
 }
 
 fn time_loop<const D: usize>(case: &Case, threads: usize) -> Result<BenchResult, crate::RunError> {
@@ -33,6 +38,8 @@ fn time_loop<const D: usize>(case: &Case, threads: usize) -> Result<BenchResult,
         us_per_particle_step: 1e6 * wall_s / (particles as f64 * sim.step.max(1) as f64),
         ppe_iterations_mean: sim.stats.ppe_iterations_mean(),
         ppe_iterations_max: sim.stats.ppe_iterations_max,
+        stages: sim.timing,
+        hierarchy_builds: sim.pressure.solver.amg.builds,
     })
 }
 

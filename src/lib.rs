@@ -33,6 +33,7 @@ pub mod probes;
 pub mod rows;
 pub mod run;
 pub mod step;
+pub mod timing;
 pub mod waves;
 
 pub use error::{CaseError, RunError};

@@ -126,7 +126,7 @@ fn main() -> ExitCode {
             println!("threads  particles  steps  wall_s  us/particle-step  PPE iter mean  max");
             match mps::bench::bench(&c, &threads) {
                 Ok(rows) => {
-                    for r in rows {
+                    for r in &rows {
                         println!(
                             "{:>7}  {:>9}  {:>5}  {:>6.2}  {:>16.3}  {:>13.1}  {:>3}",
                             r.threads,
@@ -137,6 +137,29 @@ fn main() -> ExitCode {
                             r.ppe_iterations_mean,
                             r.ppe_iterations_max
                         );
+                    }
+                    println!("time by stage, us per particle-step (share of the wall time):");
+                    for r in &rows {
+                        let per = 1e6 / (r.particles as f64 * r.steps.max(1) as f64);
+                        let split: Vec<String> = mps::timing::Stage::ALL
+                            .iter()
+                            .filter(|&&s| r.stages.get(s) > 0.0)
+                            .map(|&s| {
+                                format!(
+                                    "{} {:.3} ({:.0} %)",
+                                    s.name(),
+                                    r.stages.get(s) * per,
+                                    100.0 * r.stages.get(s) / r.wall_s
+                                )
+                            })
+                            .collect();
+                        println!("{:>7}  {}", r.threads, split.join(", "));
+                        if r.hierarchy_builds > 0 {
+                            println!(
+                                "         multigrid hierarchy built {} times in {} steps",
+                                r.hierarchy_builds, r.steps
+                            );
+                        }
                     }
                     ExitCode::SUCCESS
                 }

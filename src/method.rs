@@ -114,6 +114,11 @@ impl Default for ShiftingParams {
 pub enum SolverKind {
     /// Jacobi-preconditioned conjugate gradient.
     CgJacobi,
+    /// Conjugate gradient preconditioned by one algebraic-multigrid V-cycle (Ruge-Stueben
+    /// coarsening, symmetric Gauss-Seidel); the hierarchy is carried over later steps through
+    /// the particles' identities and rebuilt when the iterations grow (`amg_rebuild_growth`,
+    /// `amg_max_reuse`).
+    CgAmg,
     /// Sparse Cholesky (faer): exact, for tests and small cases.
     Direct,
 }
@@ -125,14 +130,21 @@ pub struct SolverParams {
     /// Relative residual |b - Ax| / |b|.
     pub tolerance: f64,
     pub max_iterations: usize,
+    /// `cg-amg`: rebuild the hierarchy once a solve takes more than this many times the
+    /// iterations of the solve that built it.
+    pub amg_rebuild_growth: f64,
+    /// `cg-amg`: rebuild the hierarchy at the latest after this many solves (1: every step).
+    pub amg_max_reuse: usize,
 }
 
 impl Default for SolverParams {
     fn default() -> Self {
         Self {
-            kind: SolverKind::CgJacobi,
+            kind: SolverKind::CgAmg,
             tolerance: 1e-8,
             max_iterations: 5000,
+            amg_rebuild_growth: 1.5,
+            amg_max_reuse: 50,
         }
     }
 }
@@ -190,6 +202,9 @@ pub struct MethodParams {
     pub dt_max: f64,
     pub wall_pressure: WallPressure,
     pub solver: SolverParams,
+    /// Sort the fluid particles along the cells every this many steps (0: never). Changes
+    /// only the order of sums, not the method.
+    pub reorder_interval: usize,
 }
 
 impl Default for MethodParams {
@@ -214,6 +229,7 @@ impl Default for MethodParams {
             dt_max: 0.0,
             wall_pressure: WallPressure::Extrapolated,
             solver: SolverParams::default(),
+            reorder_interval: 20,
         }
     }
 }

@@ -10,7 +10,9 @@ use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
 use crate::particles::{Kind, Particles};
 use crate::step::pressure::{PressureInputs, PressureSystem};
+use crate::step::reorder::Reorder;
 use crate::step::{collision, correct, predict, shifting, smoothing, surface, timestep};
+use crate::timing::{Laps, Stage, StageTimes};
 
 /// Running totals of a simulation.
 #[derive(Debug, Clone, Copy, Default)]
@@ -45,6 +47,8 @@ pub struct Simulation<const D: usize> {
     pub time: f64,
     pub step: usize,
     pub stats: RunStats,
+    /// Wall time per stage of the steps so far.
+    pub timing: StageTimes,
     pub l0: f64,
     pub rho: f64,
     pub nu: f64,
@@ -55,6 +59,7 @@ pub struct Simulation<const D: usize> {
     /// By body id: a fixed block (not the tank) whose negative pressures are clamped
     /// (`method.clamp_wall_pressure`).
     clamped_bodies: Vec<bool>,
+    reorder: Reorder,
     buf_a: Vec<Vector<D>>,
     buf_b: Vec<Vector<D>>,
 }
@@ -114,6 +119,7 @@ impl<const D: usize> Simulation<D> {
             time: 0.0,
             step: 0,
             stats: RunStats::default(),
+            timing: StageTimes::default(),
             l0: case.l0,
             rho: case.fluid.density,
             nu: case.fluid.viscosity,
@@ -123,6 +129,7 @@ impl<const D: usize> Simulation<D> {
             speed_limit: (2.0 * g.max(1.0) * 20.0 * case.tank.height).sqrt(),
             method,
             clamped_bodies,
+            reorder: Reorder::default(),
             buf_a: vec![],
             buf_b: vec![],
         };
@@ -177,6 +184,7 @@ impl<const D: usize> Simulation<D> {
             });
         }
         let m = &self.method;
+        let mut laps = Laps::start();
         // 1. explicit part: viscosity and gravity, r*
         predict::predict(
             &self.ops,
@@ -190,8 +198,18 @@ impl<const D: usize> Simulation<D> {
         );
         // 2. prescribed solids move to their position and velocity at t + dt
         self.bodies.move_to(self.time + dt, &mut self.particles);
+        laps.lap(&mut self.timing, Stage::Explicit);
+        // the neighbour list of the last step is used up: renumber the fluid along the cells
+        if m.reorder_interval > 0
+            && self.step.is_multiple_of(m.reorder_interval)
+            && self.reorder.apply(&mut self.particles, self.nb.radius)
+        {
+            self.pressure.solver.renumbered(&self.reorder.new_of_old);
+        }
+        laps.lap(&mut self.timing, Stage::Reorder);
         // 4. neighbour search at r* (before the collision, which only nudges particles)
         self.nb.rebuild(&self.particles.pos);
+        laps.lap(&mut self.timing, Stage::Neighbours);
         // 3. collision model
         if m.collision.enabled {
             self.stats.collisions += collision::collide(
@@ -203,9 +221,11 @@ impl<const D: usize> Simulation<D> {
                 &mut self.buf_a,
             );
             self.nb.refresh_distances(&self.particles.pos);
+            laps.lap(&mut self.timing, Stage::Explicit);
         }
         self.ops
             .pair_weights(&self.nb, &mut self.w_small, &mut self.w_lap);
+        laps.lap(&mut self.timing, Stage::Neighbours);
         // 5. number density n* and free surface
         surface::detect(
             &self.ops,
@@ -214,28 +234,32 @@ impl<const D: usize> Simulation<D> {
             &mut self.particles,
             &m.surface,
         );
+        laps.lap(&mut self.timing, Stage::FreeSurface);
         // 6-7. pressure equation, negative-pressure clamp
-        let (report, isolated) = self
+        let isolated = self.pressure.assemble_system(
+            &self.ops,
+            &self.nb,
+            &self.w_small,
+            &self.w_lap,
+            &mut self.particles,
+            m,
+            PressureInputs {
+                rho: self.rho,
+                dt,
+                gravity: self.gravity,
+                clamped_bodies: &self.clamped_bodies,
+            },
+        );
+        laps.lap(&mut self.timing, Stage::Assembly);
+        let report = self
             .pressure
-            .solve(
-                &self.ops,
-                &self.nb,
-                &self.w_small,
-                &self.w_lap,
-                &mut self.particles,
-                m,
-                PressureInputs {
-                    rho: self.rho,
-                    dt,
-                    gravity: self.gravity,
-                    clamped_bodies: &self.clamped_bodies,
-                },
-            )
+            .solve_system(&mut self.particles, m, &self.clamped_bodies)
             .map_err(|source| RunError::Solver {
                 step: self.step,
                 time: self.time,
                 source,
             })?;
+        laps.lap(&mut self.timing, Stage::Solve);
         self.stats.solves += 1;
         self.stats.ppe_iterations_sum += report.iterations;
         self.stats.ppe_iterations_max = self.stats.ppe_iterations_max.max(report.iterations);
@@ -274,6 +298,7 @@ impl<const D: usize> Simulation<D> {
                 &mut self.buf_a,
             );
         }
+        laps.lap(&mut self.timing, Stage::Correction);
         self.time += dt;
         self.step += 1;
         self.check_finite()

@@ -2,7 +2,7 @@
 //! Jacobi-preconditioned conjugate gradient agrees with the sparse Cholesky solve on it.
 
 use mps::case::{Case, preset};
-use mps::linsolve::{CsrMatrix, Solver, cholesky_solve, conjugate_gradient};
+use mps::linsolve::{CsrMatrix, Jacobi, Solver, cholesky_solve, conjugate_gradient};
 use mps::method::{Scheme, SolverKind, SolverParams};
 use mps::pipeline::Simulation;
 
@@ -75,47 +75,61 @@ fn check(scheme: Scheme) {
     // CG to a relative residual 1e-12 from a zero start. The error is bounded by
     // cond(A) * residual; the condition number of this Laplacian on ~60 x 12 particles is of
     // order 1e3, so the solutions must agree to ~1e-9 relative: 1e-8 leaves a margin of 10.
-    let params = SolverParams {
+    let ids: Vec<u32> = (0..a.n as u32).collect();
+    let mut params = SolverParams {
         kind: SolverKind::CgJacobi,
         tolerance: 1e-12,
         max_iterations: 20_000,
+        ..SolverParams::default()
     };
-    let mut x_cg = vec![0.0; a.n];
-    let rep = Solver::default()
-        .solve(&params, a, b, &mut x_cg)
-        .expect("CG converges");
-    assert!(
-        rep.residual <= 1e-12,
-        "{scheme:?}: CG reported residual {:e}",
-        rep.residual
-    );
-    let true_res = residual(a, b, &x_cg);
-    assert!(
-        true_res < 1e-11,
-        "{scheme:?}: CG true residual {true_res:e}"
-    );
-    let diff = x_cg
-        .iter()
-        .zip(&x_direct)
-        .fold(0.0f64, |m, (c, d)| m.max((c - d).abs()));
-    assert!(
-        diff / scale < 1e-8,
-        "{scheme:?}: max |x_cg - x_direct| / max |x_direct| = {:e} ({} CG iterations)",
-        diff / scale,
-        rep.iterations
-    );
-
-    eprintln!(
-        "{scheme:?}: {} unknowns, asymmetry {asym:e}, CG {} iterations, max |x_cg - x_direct| / max |x_direct| = {:e}",
-        a.n,
-        rep.iterations,
-        diff / scale
-    );
+    for kind in [SolverKind::CgJacobi, SolverKind::CgAmg] {
+        params.kind = kind;
+        let mut x_cg = vec![0.0; a.n];
+        let rep = Solver::default()
+            .solve(&params, a, b, &mut x_cg, &ids)
+            .expect("CG converges");
+        assert!(
+            rep.residual <= 1e-12,
+            "{scheme:?} {kind:?}: CG reported residual {:e}",
+            rep.residual
+        );
+        let true_res = residual(a, b, &x_cg);
+        assert!(
+            true_res < 1e-11,
+            "{scheme:?} {kind:?}: CG true residual {true_res:e}"
+        );
+        let diff = x_cg
+            .iter()
+            .zip(&x_direct)
+            .fold(0.0f64, |m, (c, d)| m.max((c - d).abs()));
+        assert!(
+            diff / scale < 1e-8,
+            "{scheme:?} {kind:?}: max |x_cg - x_direct| / max |x_direct| = {:e} ({} CG iterations)",
+            diff / scale,
+            rep.iterations
+        );
+        eprintln!(
+            "{scheme:?} {kind:?}: {} unknowns, asymmetry {asym:e}, CG {} iterations, max |x_cg - x_direct| / max |x_direct| = {:e}",
+            a.n,
+            rep.iterations,
+            diff / scale
+        );
+    }
+    params.kind = SolverKind::CgJacobi;
 
     // the free function, warm-started from the direct solution, stays there
     let mut x_warm = x_direct.clone();
-    let rep = conjugate_gradient(a, b, &mut x_warm, &params, &mut Default::default())
-        .expect("CG converges");
+    let mut jacobi = Jacobi::default();
+    jacobi.setup(a).expect("positive diagonal");
+    let rep = conjugate_gradient(
+        a,
+        b,
+        &mut x_warm,
+        &params,
+        &mut jacobi,
+        &mut Default::default(),
+    )
+    .expect("CG converges");
     let diff = x_warm
         .iter()
         .zip(&x_direct)
@@ -134,7 +148,7 @@ fn check(scheme: Scheme) {
         ..params
     };
     Solver::default()
-        .solve(&direct, a, b, &mut x_backend)
+        .solve(&direct, a, b, &mut x_backend, &ids)
         .expect("direct solve");
     assert_eq!(
         x_backend, x_direct,

@@ -1,20 +1,61 @@
-//! Jacobi-preconditioned conjugate gradient, warm-started (method.md section 5, step 6).
+//! Preconditioned conjugate gradient, warm-started (method.md section 5, step 6).
 //!
-//! Each iteration is three fused passes over fixed blocks (product and p.Ap; updates of x and r
-//! with r.r and r.z; the new direction), each block's partial sums added in block order, so the
-//! result is the same for any number of threads.
+//! Every vector pass runs over fixed blocks and each block's partial sums are added in block
+//! order, so the result is the same for any number of threads. The preconditioner is a
+//! [`Preconditioner`]: Jacobi (the diagonal) or an algebraic-multigrid cycle.
 
 use super::reduce::BLOCK;
 use super::{CsrMatrix, SolveReport, SolverError};
 use crate::method::SolverParams;
 use rayon::prelude::*;
 
+/// z = M^-1 r for a symmetric positive definite M close to the matrix.
+pub trait Preconditioner {
+    fn apply(&mut self, r: &[f64], z: &mut [f64]) -> Result<(), SolverError>;
+}
+
+/// The inverse of the matrix diagonal.
+#[derive(Debug, Clone, Default)]
+pub struct Jacobi {
+    inv_diag: Vec<f64>,
+}
+
+impl Jacobi {
+    /// Set up for matrix `a`; fails where a diagonal entry is not positive.
+    pub fn setup(&mut self, a: &CsrMatrix) -> Result<(), SolverError> {
+        a.diagonal(&mut self.inv_diag);
+        for d in self.inv_diag.iter_mut() {
+            if *d <= 0.0 || !d.is_finite() {
+                return Err(SolverError::NotPositiveDefinite(format!(
+                    "diagonal entry {d}"
+                )));
+            }
+            *d = 1.0 / *d;
+        }
+        Ok(())
+    }
+}
+
+impl Preconditioner for Jacobi {
+    fn apply(&mut self, r: &[f64], z: &mut [f64]) -> Result<(), SolverError> {
+        let inv = &self.inv_diag;
+        z.par_chunks_mut(BLOCK).enumerate().for_each(|(blk, zc)| {
+            let lo = blk * BLOCK;
+            for (k, zk) in zc.iter_mut().enumerate() {
+                *zk = r[lo + k] * inv[lo + k];
+            }
+        });
+        Ok(())
+    }
+}
+
+/// Reusable vectors of the iteration.
 #[derive(Debug, Clone, Default)]
 pub struct CgWork {
     r: Vec<f64>,
+    z: Vec<f64>,
     p: Vec<f64>,
     q: Vec<f64>,
-    inv_diag: Vec<f64>,
     partial: Vec<(f64, f64)>,
 }
 
@@ -25,66 +66,55 @@ fn total(partial: &[(f64, f64)]) -> (f64, f64) {
         .fold((0.0, 0.0), |(a, b), &(x, y)| (a + x, b + y))
 }
 
-/// Solve the symmetric positive definite system `a x = b`; `x` is the initial guess.
+/// Sum over fixed blocks of `f(lo, chunk)` pairs, in block order.
+fn blocks_dot(a: &[f64], b: &[f64], partial: &mut Vec<(f64, f64)>) -> f64 {
+    a.par_chunks(BLOCK)
+        .zip(b.par_chunks(BLOCK))
+        .map(|(x, y)| (x.iter().zip(y).map(|(u, v)| u * v).sum::<f64>(), 0.0))
+        .collect_into_vec(partial);
+    total(partial).0
+}
+
+/// Solve the symmetric positive definite system `a x = b` with preconditioner `m`; `x` is
+/// the initial guess.
 pub fn conjugate_gradient(
     a: &CsrMatrix,
     b: &[f64],
     x: &mut [f64],
     params: &SolverParams,
+    m: &mut dyn Preconditioner,
     w: &mut CgWork,
 ) -> Result<SolveReport, SolverError> {
     let n = a.n;
     if n == 0 {
         return Ok(SolveReport::default());
     }
-    a.diagonal(&mut w.inv_diag);
-    for d in w.inv_diag.iter_mut() {
-        if *d <= 0.0 || !d.is_finite() {
-            return Err(SolverError::NotPositiveDefinite(format!(
-                "diagonal entry {d}"
-            )));
-        }
-        *d = 1.0 / *d;
-    }
-    for v in [&mut w.r, &mut w.p, &mut w.q] {
+    for v in [&mut w.r, &mut w.z, &mut w.p, &mut w.q] {
         v.clear();
         v.resize(n, 0.0);
     }
-    // r = b - A x, z = M^-1 r, p = z; partial sums (b.b, r.z) and then r.r
-    {
-        let (r, p, inv) = (&mut w.r, &mut w.p, &w.inv_diag);
-        r.par_chunks_mut(BLOCK)
-            .zip(p.par_chunks_mut(BLOCK))
-            .enumerate()
-            .map(|(blk, (rc, pc))| {
-                let lo = blk * BLOCK;
-                let (mut bb, mut rz) = (0.0, 0.0);
-                for k in 0..rc.len() {
-                    let i = lo + k;
-                    let ri = b[i] - a.row_dot(i, x);
-                    rc[k] = ri;
-                    pc[k] = ri * inv[i];
-                    bb += b[i] * b[i];
-                    rz += ri * pc[k];
-                }
-                (bb, rz)
-            })
-            .collect_into_vec(&mut w.partial);
-    }
-    let (bb, mut rz) = total(&w.partial);
+    // r = b - A x; partial sums (b.b, r.r)
+    a.residual(b, x, &mut w.r);
+    let bb = blocks_dot(b, b, &mut w.partial);
     let b_norm = bb.sqrt();
     if b_norm == 0.0 {
         x.iter_mut().for_each(|v| *v = 0.0);
         return Ok(SolveReport::default());
     }
     let tol = params.tolerance * b_norm;
-    let mut r_norm = w.r.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let mut r_norm = blocks_dot(&w.r, &w.r, &mut w.partial).sqrt();
+    if !r_norm.is_finite() {
+        return Err(SolverError::NonFinite);
+    }
     if r_norm <= tol {
         return Ok(SolveReport {
             iterations: 0,
             residual: r_norm / b_norm,
         });
     }
+    m.apply(&w.r, &mut w.z)?;
+    w.p.copy_from_slice(&w.z);
+    let mut rz = blocks_dot(&w.r, &w.z, &mut w.partial);
     for it in 1..=params.max_iterations {
         // q = A p, p.q
         {
@@ -108,28 +138,26 @@ pub fn conjugate_gradient(
             return Err(SolverError::NotPositiveDefinite(format!("p.Ap = {pq:e}")));
         }
         let alpha = rz / pq;
-        // x += alpha p, r -= alpha q; r.r and r.z with z = M^-1 r
+        // x += alpha p, r -= alpha q; r.r
         {
-            let (p, q, inv) = (&w.p, &w.q, &w.inv_diag);
+            let (p, q) = (&w.p, &w.q);
             x.par_chunks_mut(BLOCK)
                 .zip(w.r.par_chunks_mut(BLOCK))
                 .enumerate()
                 .map(|(blk, (xc, rc))| {
                     let lo = blk * BLOCK;
-                    let (mut rr, mut rz) = (0.0, 0.0);
+                    let mut rr = 0.0;
                     for k in 0..xc.len() {
                         let i = lo + k;
                         xc[k] += alpha * p[i];
                         rc[k] -= alpha * q[i];
                         rr += rc[k] * rc[k];
-                        rz += rc[k] * rc[k] * inv[i];
                     }
-                    (rr, rz)
+                    (rr, 0.0)
                 })
                 .collect_into_vec(&mut w.partial);
         }
-        let (rr, rz_new) = total(&w.partial);
-        r_norm = rr.sqrt();
+        r_norm = total(&w.partial).0.sqrt();
         if !r_norm.is_finite() {
             return Err(SolverError::NonFinite);
         }
@@ -139,15 +167,16 @@ pub fn conjugate_gradient(
                 residual: r_norm / b_norm,
             });
         }
+        m.apply(&w.r, &mut w.z)?;
+        let rz_new = blocks_dot(&w.r, &w.z, &mut w.partial);
         let beta = rz_new / rz;
         rz = rz_new;
         {
-            let (r, inv) = (&w.r, &w.inv_diag);
+            let z = &w.z;
             w.p.par_chunks_mut(BLOCK).enumerate().for_each(|(blk, pc)| {
                 let lo = blk * BLOCK;
                 for (k, pk) in pc.iter_mut().enumerate() {
-                    let i = lo + k;
-                    *pk = r[i] * inv[i] + beta * *pk;
+                    *pk = z[lo + k] + beta * *pk;
                 }
             });
         }

@@ -31,8 +31,16 @@ impl CsrMatrix {
     pub fn mul(&self, x: &[f64], y: &mut [f64]) {
         y.par_iter_mut()
             .enumerate()
-            .with_min_len(2048)
+            .with_min_len(1024)
             .for_each(|(i, yi)| *yi = self.row_dot(i, x));
+    }
+
+    /// `r = b - A x`
+    pub fn residual(&self, b: &[f64], x: &[f64], r: &mut [f64]) {
+        r.par_iter_mut()
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(i, ri)| *ri = b[i] - self.row_dot(i, x));
     }
 
     /// The diagonal entries (zero where absent).

@@ -3,7 +3,7 @@
 use rayon::prelude::*;
 
 /// Block length of the fixed-order reductions.
-pub const BLOCK: usize = 4096;
+pub const BLOCK: usize = 1024;
 
 /// Sum of `f(i)` for i in 0..n: fixed blocks summed in parallel, then the block sums in order.
 pub fn det_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {

@@ -4,6 +4,7 @@ pub mod collision;
 pub mod correct;
 pub mod predict;
 pub mod pressure;
+pub mod reorder;
 pub mod shifting;
 pub mod smoothing;
 pub mod surface;

@@ -40,7 +40,7 @@ pub struct PressureSystem {
     rows: RowBuilder,
     queue: Vec<u32>,
     reached: Vec<bool>,
-    solver: Solver,
+    pub solver: Solver,
 }
 
 /// Physical inputs of one assembly.
@@ -54,11 +54,11 @@ pub struct PressureInputs<'a, const D: usize> {
 }
 
 impl PressureSystem {
-    /// Assemble, solve and write the pressure of every particle (zero for surface and dummy).
-    /// Returns the solver's report and the number of particles of isolated clusters that were
-    /// set to the surface.
+    /// Assemble the pressure equation of the current state: number the unknowns, build the
+    /// matrix and the source, and set isolated clusters to the surface. Returns how many
+    /// particles of isolated clusters were set to the surface.
     #[allow(clippy::too_many_arguments)]
-    pub fn solve<const D: usize>(
+    pub fn assemble_system<const D: usize>(
         &mut self,
         ops: &Operators<D>,
         nb: &NeighbourList,
@@ -67,7 +67,7 @@ impl PressureSystem {
         p: &mut Particles<D>,
         method: &MethodParams,
         inp: PressureInputs<'_, D>,
-    ) -> Result<(SolveReport, usize), SolverError> {
+    ) -> usize {
         let mut isolated = 0;
         loop {
             self.number_unknowns(nb, w_lap, p, method.wall_pressure);
@@ -81,13 +81,28 @@ impl PressureSystem {
             }
             isolated += found;
         }
-        // warm start from the last pressure
+        isolated
+    }
+
+    /// Solve the assembled system, warm-started from the particles' last pressure, and write
+    /// the pressure of every particle (zero for surface and dummy) with the negative-pressure
+    /// clamp.
+    pub fn solve_system<const D: usize>(
+        &mut self,
+        p: &mut Particles<D>,
+        method: &MethodParams,
+        clamped_bodies: &[bool],
+    ) -> Result<SolveReport, SolverError> {
         self.x.clear();
         self.x
             .extend(self.particle.iter().map(|&i| p.pressure[i as usize]));
-        let report = self
-            .solver
-            .solve(&method.solver, &self.matrix, &self.rhs, &mut self.x)?;
+        let report = self.solver.solve(
+            &method.solver,
+            &self.matrix,
+            &self.rhs,
+            &mut self.x,
+            &self.particle,
+        )?;
         let clamp = method.clamp_negative_pressure;
         let clamp_solids = method.clamp_wall_pressure;
         let (unknown, x, kind, body) = (&self.unknown, &self.x, &p.kind, &p.body);
@@ -99,14 +114,14 @@ impl PressureSystem {
                 && (kind[i] == Kind::Fluid
                     || (clamp_solids
                         && usize::try_from(body[i])
-                            .is_ok_and(|b| inp.clamped_bodies.get(b) == Some(&true))))
+                            .is_ok_and(|b| clamped_bodies.get(b) == Some(&true))))
             {
                 x[u as usize].max(0.0)
             } else {
                 x[u as usize]
             };
         });
-        Ok((report, isolated))
+        Ok(report)
     }
 
     /// Mark the pressure carriers and number the unknowns.
