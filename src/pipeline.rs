@@ -111,7 +111,7 @@ impl<const D: usize> Simulation<D> {
             w_small: vec![],
             w_lap: vec![],
             pressure: PressureSystem::default(),
-            time: 0.0,
+            time: case.start_time,
             step: 0,
             stats: RunStats::default(),
             l0: case.l0,

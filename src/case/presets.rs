@@ -25,7 +25,29 @@ pub const PRESETS: &[(&str, &str)] = &[
         "solitary-plate-2d",
         "case 4: the case-3 wave on a fixed flat plate 0.0254 m above the still water, leading edge at 1.10 m; forces on the plate (2D, l0 = 2 mm)",
     ),
+    (
+        "solitary-plate-3d",
+        "case 5: the case-4 plate, 0.1 m wide and centred, in a 0.2 m wide tank with side walls; forces and the wetted top (3D, l0 = 8 mm; paper 2 mm)",
+    ),
+    (
+        "solitary-plate-2d-near",
+        "cases 4-5 started near the plate: the wave placed as a third-order solitary wave where the piston's is at 1.30 s, tank shortened to 1.8 m, to 2.4 s (2D reference of the 3D one, l0 = 8 mm)",
+    ),
+    (
+        "solitary-plate-3d-near",
+        "case 5 started near the plate: the wave placed as a third-order solitary wave where the piston's is at 1.30 s, tank shortened to 1.8 m, to 2.4 s (3D, l0 = 8 mm; about 40 min on 2 cores)",
+    ),
 ];
+
+/// Default spacing of the `-near` variants of cases 4-5.
+pub const PLATE_NEAR_L0: f64 = 0.008;
+
+/// Default spacing of `solitary-plate-3d` (case 5): the coarsest whose lattice keeps the
+/// plate's clearance and top within 2 mm of the physical ones (underside 24 mm, top 40 mm above
+/// the water as built); about 2 h on the development machine (README, "Case 5"). At 1 cm the
+/// underside is 3 cm above water 0.11 m deep and the wave barely touches it. The paper's 2 mm
+/// needs ~7 million particles.
+pub const PLATE_3D_L0: f64 = 0.008;
 
 /// A preset by name.
 pub fn preset(name: &str) -> Option<Case> {
@@ -35,6 +57,9 @@ pub fn preset(name: &str) -> Option<Case> {
         "dam-break-lobovsky" => Some(dam_break_lobovsky()),
         "solitary-wave" => Some(solitary_wave(2, 0.002)),
         "solitary-plate-2d" => Some(solitary_plate(2, 0.002)),
+        "solitary-plate-3d" => Some(solitary_plate(3, PLATE_3D_L0)),
+        "solitary-plate-2d-near" => Some(solitary_plate_near(2, PLATE_NEAR_L0)),
+        "solitary-plate-3d-near" => Some(solitary_plate_near(3, PLATE_NEAR_L0)),
         _ => None,
     }
 }
@@ -46,6 +71,7 @@ fn base(name: &str, description: &str, dim: u8, l0: f64, end_time: f64, tank: Ta
         dim,
         l0,
         end_time,
+        start_time: 0.0,
         scheme: Scheme::Default,
         fluid: FluidProps::default(),
         tank,
@@ -237,14 +263,18 @@ pub const PLATE_PAPER_TIMES: [f64; 5] = [1.575, 1.75, 1.8, 2.0, 2.35];
 /// | 0.004 | 0.116 | 0.140 | 0.024 (6 l0) | 0.012 (3 l0) | 1.100 - 1.404 |
 /// | 0.008 | 0.112 | 0.136 | 0.024 (3 l0) | 0.016 (2 l0) | 1.104 - 1.408 |
 ///
-/// In 3D the tank is 0.2 m wide and the plate spans y = 0.05 to 0.15 m.
+/// Below l0 = 8.5 mm the thickness would round to a single layer; the plate is then given
+/// 2 l0 (at l0 = 1 cm: underside 0.14, top 0.16), the least a solid needs.
+///
+/// In 3D the tank is 0.2 m wide and the plate spans y = 0.05 to 0.15 m (snapped alike: at
+/// l0 = 8 mm 0.048 - 0.152, 13 layers).
 pub fn solitary_plate(dim: u8, l0: f64) -> Case {
     let mut c = solitary_wave(dim, l0);
     c.name = format!("solitary-plate-{dim}d");
     c.description = if dim == 2 {
         PRESETS[4].1.into()
     } else {
-        "case 5: the case-4 plate (0.1 m wide, centred) in a 0.2 m wide tank (3D)".into()
+        PRESETS[5].1.into()
     };
     let (y0, y1) = (
         0.5 * (c.tank.width - PLATE_WIDTH_3D),
@@ -258,13 +288,62 @@ pub fn solitary_plate(dim: u8, l0: f64) -> Case {
             dim,
             PLATE_LEADING_EDGE + PLATE_LENGTH,
             y1,
-            z0 + PLATE_THICKNESS,
+            z0 + PLATE_THICKNESS.max(2.0 * l0),
         ),
         motion: Motion::Fixed,
     });
     c.end_time = 2.6;
     c.output.snapshot_times = PLATE_PAPER_TIMES.to_vec();
+    if dim == 3 {
+        // two steps of 1.5 ms at the Courant limit at l0 = 8 mm (a 2 ms interval cuts them to
+        // 1 ms); the particles every 0.03 s, on the probe samples
+        c.output.probe_interval = 0.003;
+        c.output.interval = 0.03;
+    }
     c
+}
+
+/// Start time of the `-near` variants (s): the time their initial wave stands for.
+pub const PLATE_NEAR_START: f64 = 1.30;
+/// Tank length of the `-near` variants (m).
+pub const PLATE_NEAR_LENGTH: f64 = 1.8;
+
+/// Cases 4 (2D) and 5 (3D) started near the plate, `start` s after the piston's start: no
+/// piston, the tank `length` m long, and a third-order solitary wave of the same height whose
+/// crest stands where the piston's crest is at `start`, x = S/2 + c (start - T/2) (the Goring
+/// piston on the still water as built, its celerity c), the run's clock starting at `start`.
+/// At start = 1.30 s and l0 = 8 mm the crest is at x = 0.67 m, 0.43 m before the plate's
+/// leading edge (eta there 10 % of H, 3 mm; the underside is 24 mm above the water); the
+/// tank's end at 1.8 m reflects the wave's front, which comes back to the plate's trailing edge
+/// after about 2.2 s (a few per cent of H until t4 = 2.35 s).
+///
+/// Everything else (plate, gauges, snapshot times) is case 4/5's, the end 2.4 s, the probes
+/// sampled every 3 ms and the particles written every 0.03 s (as the 3D preset: two steps of
+/// 1.5 ms at the Courant limit at l0 = 8 mm; a 2 ms interval would cut them to 1 ms).
+pub fn solitary_plate_near_at(dim: u8, l0: f64, start: f64, length: f64) -> Case {
+    let mut c = solitary_plate(dim, l0);
+    c.name = format!("solitary-plate-{dim}d-near");
+    c.description = PRESETS[if dim == 2 { 6 } else { 7 }].1.into();
+    c.solid.retain(|b| b.motion == Motion::Fixed);
+    c.tank.length = length;
+    c.water[0].max[0] = length;
+    let piston = crate::waves::GoringPiston::new(SOLITARY_HEIGHT, c.depth(), c.fluid.gravity, 0.0);
+    let crest = 0.5 * piston.stroke() + piston.wave.celerity() * (start - 0.5 * piston.duration());
+    c.initial.solitary = Some(SolitaryInit {
+        height: SOLITARY_HEIGHT,
+        crest,
+        theory: crate::waves::Theory::Third,
+    });
+    c.start_time = start;
+    c.end_time = 2.4;
+    c.output.probe_interval = 0.003;
+    c.output.interval = 0.03;
+    c
+}
+
+/// [`solitary_plate_near_at`] at the presets' start (1.30 s) and tank length (1.8 m).
+pub fn solitary_plate_near(dim: u8, l0: f64) -> Case {
+    solitary_plate_near_at(dim, l0, PLATE_NEAR_START, PLATE_NEAR_LENGTH)
 }
 
 #[cfg(test)]
@@ -288,6 +367,36 @@ mod tests {
             }
         }
         (x0, x1, z0, z1)
+    }
+
+    #[test]
+    fn plate_presets_validate_and_the_near_wave_stands_where_the_pistons_is() {
+        for name in [
+            "solitary-plate-3d",
+            "solitary-plate-2d-near",
+            "solitary-plate-3d-near",
+        ] {
+            let c = preset(name).expect(name);
+            crate::case::validate(&c, name).expect(name);
+        }
+        // the initial crest is where the piston's crest is at the start time
+        let near = solitary_plate_near(3, PLATE_NEAR_L0);
+        let piston = crate::waves::ExpectedWave::of(&solitary_plate(3, PLATE_NEAR_L0)).unwrap();
+        let init = near.initial.solitary.unwrap();
+        assert!((piston.crest_time(init.crest) - PLATE_NEAR_START).abs() < 1e-9);
+        assert_eq!(near.solid.len(), 1, "no piston");
+        assert_eq!(near.start_time, PLATE_NEAR_START);
+        // a moving solid needs the clock to start at 0
+        let mut bad = solitary_plate(2, 0.004);
+        bad.start_time = 1.0;
+        let e = crate::case::validate(&bad, "test").unwrap_err().to_string();
+        assert!(
+            e.contains("solid.0.motion") && e.contains("start_time"),
+            "{e}"
+        );
+        // at l0 = 1 cm the plate is given two layers
+        let c = solitary_plate(3, 0.01);
+        assert!((c.solid[1].max[2] - c.solid[1].min[2] - 0.02).abs() < 1e-12);
     }
 
     #[test]

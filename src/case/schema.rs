@@ -17,8 +17,13 @@ pub struct Case {
     pub dim: u8,
     /// Particle spacing (m).
     pub l0: f64,
-    /// Simulated time (s).
+    /// Simulated time (s): the run ends at this time.
     pub end_time: f64,
+    /// Time at the start of the run (s), 0 by default: the time a solitary initial condition
+    /// stands for (its crest where a piston's wave would be then). Not with a moving solid (a
+    /// motion law starts from the block's rest position at t = 0).
+    #[serde(default)]
+    pub start_time: f64,
     /// Named method configuration that supplies the defaults of `[method]`.
     #[serde(default)]
     pub scheme: Scheme,

@@ -36,6 +36,26 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
     let d = case.dim as usize;
     positive("l0", case.l0)?;
     positive("end_time", case.end_time)?;
+    if !(case.start_time.is_finite() && case.start_time >= 0.0 && case.start_time < case.end_time) {
+        return fail(
+            "start_time",
+            format!(
+                "expected 0 <= start_time < end_time = {}, found {}",
+                case.end_time, case.start_time
+            ),
+        );
+    }
+    if case.start_time > 0.0
+        && let Some(n) = case.solid.iter().position(|b| b.motion != Motion::Fixed)
+    {
+        return fail(
+            &format!("solid.{n}.motion"),
+            format!(
+                "a moving solid needs start_time = 0 (its motion starts from its rest position at t = 0); found start_time = {}",
+                case.start_time
+            ),
+        );
+    }
     positive("fluid.density", case.fluid.density)?;
     if !(case.fluid.viscosity >= 0.0 && case.fluid.viscosity.is_finite()) {
         return fail("fluid.viscosity", "expected a number >= 0".into());

@@ -10,8 +10,12 @@ use crate::case::Case;
 pub enum ExpectedWave {
     /// Made by a Goring piston.
     Piston(GoringPiston),
-    /// Placed in the tank at t = 0 with its crest at `crest`.
-    Initial { wave: SolitaryWave, crest: f64 },
+    /// Placed in the tank at the case's start time `start` with its crest at `crest`.
+    Initial {
+        wave: SolitaryWave,
+        crest: f64,
+        start: f64,
+    },
 }
 
 impl ExpectedWave {
@@ -23,6 +27,7 @@ impl ExpectedWave {
             return Some(Self::Initial {
                 wave,
                 crest: init.crest,
+                start: case.start_time,
             });
         }
         case.goring()
@@ -40,7 +45,7 @@ impl ExpectedWave {
     pub fn crest_time(&self, x: f64) -> f64 {
         match self {
             Self::Piston(p) => p.crest_time(x),
-            Self::Initial { wave, crest } => (x - crest) / wave.celerity(),
+            Self::Initial { wave, crest, start } => start + (x - crest) / wave.celerity(),
         }
     }
 
