@@ -10,7 +10,7 @@ use crate::particles::Kind;
 use crate::pipeline::Simulation;
 use crate::probes::{
     BodyForce, DamBreakFront, FILTER_WINDOW, PressureProbe, Probe, ProbeContext, WaveGauge,
-    centred_moving_average, crest, force_unit, half_height_duration,
+    WettedTop, centred_moving_average, crest, force_unit, half_height_duration,
 };
 use crate::step::timestep::land_on;
 use crate::waves::ExpectedWave;
@@ -88,7 +88,9 @@ fn force_events_prefix(case: &Case, n: usize) -> Option<String> {
     }
 }
 
-/// The probes a case asks for, and a force probe on every solid (body id > 0).
+/// The probes a case asks for, a force probe on every solid (body id > 0) and, in 3D, the
+/// wetted top of every fixed solid (`probes/wetted_top.csv`; `wetted_top_<body>.csv` where the
+/// case has several fixed solids).
 pub fn case_probes<const D: usize>(case: &Case) -> Vec<Box<dyn Probe<D>>> {
     let mut probes: Vec<Box<dyn Probe<D>>> = vec![];
     let rho_g = crate::dim::scale(
@@ -103,6 +105,26 @@ pub fn case_probes<const D: usize>(case: &Case) -> Vec<Box<dyn Probe<D>>> {
             case.output.probe_interval,
             force_events_prefix(case, n),
         )));
+    }
+    for (n, b) in case.solid.iter().enumerate() {
+        let Some(prefix) = force_events_prefix(case, n) else {
+            continue;
+        };
+        let name = if prefix.is_empty() {
+            "wetted_top".to_string()
+        } else {
+            format!("wetted_top_{}", b.name)
+        };
+        if let Some(w) = WettedTop::<D>::new(
+            &name,
+            &b.name,
+            (n + 1) as i32,
+            case.method.re_number_density * case.l0,
+            case.output.interval,
+            Some(prefix),
+        ) {
+            probes.push(Box::new(w));
+        }
     }
     if case.probes.front {
         probes.push(Box::new(DamBreakFront::default()));
@@ -178,9 +200,17 @@ fn run_dim<const D: usize>(
 
     let out_every = case.output.interval;
     let probe_every = case.output.probe_interval;
-    let (mut n_out, mut n_probe) = (0usize, 0usize);
     let end = case.end_time;
     let eps = 1e-9 * end.max(1.0);
+    // the first output and probe times at or after the start
+    let first = |every: f64| {
+        if every > 0.0 {
+            ((case.start_time - eps) / every).ceil().max(0.0) as usize
+        } else {
+            0
+        }
+    };
+    let (mut n_out, mut n_probe) = (first(out_every), first(probe_every));
 
     let result = (|| -> Result<(), RunError> {
         loop {
@@ -211,6 +241,11 @@ fn run_dim<const D: usize>(
             if n_shot < shots.len() && (shots[n_shot] - t).abs() <= eps {
                 if let Err(e) = snapshot_plot(case, &sim, dir) {
                     warn(&mut warnings, format!("snapshot plot at t = {t}: {e}"));
+                }
+                if D == 3
+                    && let Err(e) = view_plots(case, &sim, dir)
+                {
+                    warn(&mut warnings, format!("3D views at t = {t}: {e}"));
                 }
                 n_shot += 1;
             }
@@ -284,6 +319,7 @@ fn run_dim<const D: usize>(
     summary.max_speed_end_m_per_s = sim.max_speed();
     gauge_results(case, &probes, &history, dir, &mut summary, &mut warnings);
     force_plot::<D>(case, &probes, &history, dir, &mut warnings);
+    wet_map_plots::<D>(&probes, dir, &mut warnings);
     summary.warnings = warnings;
     summary.status = match &result {
         Ok(()) => "completed".into(),
@@ -481,4 +517,112 @@ fn snapshot_plot<const D: usize>(
     let plots = dir.join("plots");
     std::fs::create_dir_all(&plots).map_err(|e| e.to_string())?;
     plot::particle_snapshot(&plots.join(format!("snapshot_{:.3}.png", sim.time)), &snap)
+}
+
+/// `plots/<probe>_<t>.png` (top view of the wet/dry map at each output time during the impact)
+/// and `plots/<probe>.gif` for every wetted-top probe (3D).
+fn wet_map_plots<const D: usize>(
+    probes: &[Box<dyn Probe<D>>],
+    dir: &Path,
+    warnings: &mut Vec<String>,
+) {
+    for pr in probes {
+        let Some(maps) = pr.wet_maps() else {
+            continue;
+        };
+        let frames = crate::output::wet_map::impact_frames(maps);
+        if frames.is_empty() {
+            continue;
+        }
+        let plots = dir.join("plots");
+        if let Err(e) = std::fs::create_dir_all(&plots)
+            .map_err(|e| e.to_string())
+            .and_then(|_| crate::output::wet_map::write_wet_maps(&plots, pr.name(), maps, frames))
+        {
+            warn(warnings, format!("wetted-top images of {}: {e}", pr.name()));
+        }
+    }
+}
+
+/// 3D: `plots/view_side_<t>.png` and `plots/view_oblique_<t>.png`, the particles near the fixed
+/// solids (0.25 m upstream to 0.15 m downstream, above half the still-water depth) seen from
+/// the side (the fluid on the far side of the solids' near face y0, so the face shows) and
+/// obliquely from upstream and above; fluid coloured by elevation, solids dark grey.
+fn view_plots<const D: usize>(case: &Case, sim: &Simulation<D>, dir: &Path) -> Result<(), String> {
+    use crate::output::render::{Scene, View, render};
+    let fixed: Vec<usize> = (0..case.solid.len())
+        .filter(|&n| case.solid[n].motion == Motion::Fixed)
+        .collect();
+    if fixed.is_empty() {
+        return Ok(());
+    }
+    let l0 = case.l0;
+    let lo = |k: usize| {
+        fixed
+            .iter()
+            .map(|&n| case.solid[n].min[k])
+            .fold(f64::MAX, f64::min)
+    };
+    let hi = |k: usize| {
+        fixed
+            .iter()
+            .map(|&n| case.solid[n].max[k])
+            .fold(f64::MIN, f64::max)
+    };
+    let (x0, x1) = (lo(0) - 0.25, hi(0) + 0.15);
+    let y_near = lo(1);
+    let z_min = 0.5 * case.depth();
+    let (zc0, zc1) = (case.depth() - 0.02, hi(D - 1) + 0.04);
+    let p = &sim.particles;
+    let is_fixed = |b: i32| b > 0 && fixed.contains(&((b - 1) as usize));
+    let pick = |side: bool| -> Vec<([f64; 3], plotters::style::RGBColor)> {
+        (0..p.len())
+            .filter(|&i| {
+                let x = crate::dim::to_3d(&p.pos[i]);
+                let keep = match p.kind[i] {
+                    Kind::Fluid => !side || x[1] >= y_near,
+                    _ => is_fixed(p.body[i]),
+                };
+                keep && x[0] >= x0 && x[0] <= x1 && x[2] >= z_min
+            })
+            .map(|i| {
+                let x = crate::dim::to_3d(&p.pos[i]);
+                let c = if p.kind[i] == Kind::Fluid {
+                    plot::jet((x[2] - zc0) / (zc1 - zc0))
+                } else {
+                    plotters::style::RGBColor(70, 70, 70)
+                };
+                (x, c)
+            })
+            .collect()
+    };
+    let plots = dir.join("plots");
+    std::fs::create_dir_all(&plots).map_err(|e| e.to_string())?;
+    let legend = format!(
+        "fluid coloured by elevation z: {zc0:.3} m (blue) to {zc1:.3} m (red); solids dark grey; x {x0:.2} - {x1:.2} m"
+    );
+    for (name, view, side) in [
+        ("side", View::SIDE, true),
+        ("oblique", View::OBLIQUE, false),
+    ] {
+        let scene = Scene {
+            title: format!(
+                "{}: t = {:.3} s, {} view{}",
+                case.name,
+                sim.time,
+                name,
+                if side {
+                    format!(" (fluid at y >= {y_near:.3} m)")
+                } else {
+                    String::new()
+                }
+            ),
+            legend: legend.clone(),
+            size: l0,
+            particles: pick(side),
+        };
+        let path = plots.join(format!("view_{name}_{:.3}.png", sim.time));
+        render(&path, &scene, view, 1600)?;
+    }
+    Ok(())
 }

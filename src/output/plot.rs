@@ -10,7 +10,7 @@ use std::sync::Once;
 const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-fn register() {
+pub(crate) fn register() {
     REGISTER.call_once(|| {
         // the font is compiled in and valid; a failure here would be a build defect
         let _ = register_font("sans-serif", FontStyle::Normal, FONT);
@@ -162,7 +162,7 @@ pub struct Snapshot {
 }
 
 /// Blue - cyan - green - yellow - red for s in [0, 1].
-fn jet(s: f64) -> RGBColor {
+pub(crate) fn jet(s: f64) -> RGBColor {
     let s = s.clamp(0.0, 1.0);
     let f = |a: f64| (255.0 * (1.5 - (4.0 * s - a).abs()).clamp(0.0, 1.0)) as u8;
     RGBColor(f(3.0), f(2.0), f(1.0))

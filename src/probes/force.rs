@@ -207,6 +207,8 @@ pub struct BodyForce<const D: usize> {
     events: Option<String>,
     first_contact: Option<f64>,
     top_wet: Option<f64>,
+    /// 3D: the body's width along y as built (m), for the forces per metre of width.
+    width: Option<f64>,
     scratch: Vec<usize>,
 }
 
@@ -228,8 +230,21 @@ impl<const D: usize> BodyForce<D> {
             events,
             first_contact: None,
             top_wet: None,
+            width: None,
             scratch: vec![],
         }
+    }
+
+    /// Width of the body along y (3D) as built: the span of its wall particles plus l0.
+    fn body_width(&self, p: &Particles<D>, l0: f64) -> Option<f64> {
+        if D < 3 {
+            return None;
+        }
+        let ys = (0..p.len())
+            .filter(|&j| p.body[j] == self.body && p.kind[j] == Kind::Wall)
+            .map(|j| p.pos[j][1]);
+        let (lo, hi) = ys.fold((f64::MAX, f64::MIN), |(a, b), y| (a.min(y), b.max(y)));
+        (hi >= lo).then_some(hi - lo + l0)
     }
 
     /// Is fluid touching the body (any face), and fluid on its top face? Fluid on the top
@@ -281,14 +296,19 @@ impl<const D: usize> Probe<D> for BodyForce<D> {
     }
     fn columns(&self) -> Vec<String> {
         let u = force_unit(D);
-        ["", "_filtered", "_reaction"]
+        let mut c: Vec<String> = ["", "_filtered", "_reaction"]
             .iter()
             .flat_map(|s| [format!("fx_{u}{s}"), format!("fz_{u}{s}")])
-            .collect()
+            .collect();
+        if D == 3 {
+            // per metre of the body's width, to compare with 2D (the 2D filtered columns' names)
+            c.extend(["fx_N_per_m_filtered".into(), "fz_N_per_m_filtered".into()]);
+        }
+        c
     }
     fn comment(&self) -> Vec<String> {
         let per = (FILTER_WINDOW / self.probe_interval).round() as usize + 1;
-        vec![
+        let mut lines = vec![
             format!(
                 "force on body `{}` ({}): +x along the wave, +z up; pressure integration, _filtered, _reaction (momentum exchange in the pressure gradient)",
                 self.body_name,
@@ -298,10 +318,22 @@ impl<const D: usize> Probe<D> for BodyForce<D> {
                 "filtered: centred moving average of the pressure integration over {FILTER_WINDOW} s ({per} samples at {} s), the window shrinking symmetrically at the ends of the series; filled in at the end of the run (NaN while it runs)",
                 self.probe_interval
             ),
-        ]
+        ];
+        if D == 3 {
+            lines.push(match self.width {
+                Some(w) => format!(
+                    "_N_per_m_filtered: the filtered force divided by the body's width along y as built, {w:.4} m"
+                ),
+                None => "_N_per_m_filtered: the filtered force divided by the body's width along y as built".into(),
+            });
+        }
+        lines
     }
     fn sample(&mut self, ctx: &ProbeContext<'_, D>) -> Vec<f64> {
         let p = ctx.particles;
+        if D == 3 && self.width.is_none() {
+            self.width = self.body_width(p, ctx.l0);
+        }
         let f = pressure_force(p, self.body, ctx.l0, &self.rho_g);
         let mut r = [f64::NAN; D];
         if let Some(sim) = ctx.sim {
@@ -324,7 +356,11 @@ impl<const D: usize> Probe<D> for BodyForce<D> {
                 }
             }
         }
-        vec![f[0], f[D - 1], f64::NAN, f64::NAN, r[0], r[D - 1]]
+        let mut row = vec![f[0], f[D - 1], f64::NAN, f64::NAN, r[0], r[D - 1]];
+        if D == 3 {
+            row.extend([f64::NAN, f64::NAN]);
+        }
+        row
     }
     fn finish(&mut self, rows: &mut [(f64, Vec<f64>)]) -> bool {
         let t: Vec<f64> = rows.iter().map(|r| r.0).collect();
@@ -335,6 +371,9 @@ impl<const D: usize> Probe<D> for BodyForce<D> {
                 .zip(centred_moving_average(&t, &v, FILTER_WINDOW))
             {
                 row.1[2 + c] = x;
+                if let (Some(w), Some(v)) = (self.width, row.1.get_mut(6 + c)) {
+                    *v = x / w;
+                }
             }
         }
         true
@@ -382,6 +421,16 @@ impl<const D: usize> Probe<D> for BodyForce<D> {
         if let Some((t, v)) = best(2, true) {
             ev.push((key(&format!("fx_max_{u}")), v));
             ev.push((key("fx_max_time_s"), t));
+        }
+        // 3D: the same extrema per metre of the body's width
+        if let Some(w) = self.width {
+            ev.push((key("width_m"), w));
+            let per_m: Vec<(String, f64)> = ev
+                .iter()
+                .filter(|(k, _)| k.ends_with("_N"))
+                .map(|(k, v)| (format!("{k}_per_m"), v / w))
+                .collect();
+            ev.extend(per_m);
         }
         ev
     }

@@ -4,6 +4,7 @@ mod force;
 mod front;
 mod gauge;
 mod pressure_probe;
+mod wetted;
 
 pub use force::{
     BodyForce, CONTACT_DISTANCE, FILTER_WINDOW, ReactionForm, centred_moving_average, faces,
@@ -12,6 +13,7 @@ pub use force::{
 pub use front::{DamBreakFront, front_and_column};
 pub use gauge::{WaveGauge, crest, half_height_duration};
 pub use pressure_probe::PressureProbe;
+pub use wetted::{STRIP_FRACTION, WetFrame, WetMaps, WettedTop, u_shape_time};
 
 use crate::particles::Particles;
 use crate::pipeline::Simulation;
@@ -46,5 +48,9 @@ pub trait Probe<const D: usize>: Send {
     /// Events for the summary, from the completed rows.
     fn events(&self, _rows: &[(f64, Vec<f64>)]) -> Vec<(String, f64)> {
         vec![]
+    }
+    /// The wet/dry maps of a body's top face (the wetted-top probe), for the run's images.
+    fn wet_maps(&self) -> Option<&WetMaps> {
+        None
     }
 }
