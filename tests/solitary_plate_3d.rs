@@ -1,0 +1,222 @@
+//! Case 5: the plate in the 3D tank (0.2 m wide, side walls, the plate 0.1 m wide and centred)
+//! against the same case in 2D, at a coarse resolution (l0 = 12.5 mm: 9 layers over the depth,
+//! the underside 2 layers above the water, the plate 2 layers thick), to 2.2 s.
+//!
+//! Both runs are made the same way, started near the plate (`presets::solitary_plate_near_at`):
+//! the third-order solitary wave placed where the Goring piston's crest is at 1.35 s (0.37 m
+//! before the leading edge), the clock starting at 1.35 s, in a tank shortened to 1.6 m and
+//! walls 0.2 m high (a 3D piston run over the whole 2.5 m tank would take an hour here).
+//! Checked: the run reaches 2.2 s, the fluid particle count is constant and no fluid gets into
+//! the plate; the vertical force's history (filtered, per metre of plate width in 3D) shows the
+//! contact, the rise to its peak and the drop (the first time after the peak it falls below
+//! half of it) within 0.08 s of the 2D run's; the wetted-top fractions lie in [0, 1].
+//!
+//! Measured (this test, 2026-12-14): see the numbers printed and README, "Case 5".
+
+mod common;
+
+use common::{fluid_count, simulation};
+use mps::case::Case;
+use mps::case::presets::solitary_plate_near_at;
+use mps::particles::Kind;
+use mps::pipeline::Simulation;
+use mps::probes::{Probe, ProbeContext};
+use mps::run::case_probes;
+use mps::step::timestep::land_on;
+
+const L0: f64 = 0.0125;
+const START: f64 = 1.35;
+const END: f64 = 2.2;
+/// How far apart (s) the 2D and 3D contact, peak and drop may be.
+const WITHIN: f64 = 0.08;
+
+fn case(dim: u8) -> Case {
+    let mut c = solitary_plate_near_at(dim, L0, START, 1.6);
+    c.tank.height = 0.2;
+    c.end_time = END;
+    // two steps of 2.25 ms at the Courant limit (2.38 ms) per sample
+    c.output.probe_interval = 0.0045;
+    c.output.interval = 0.045;
+    c
+}
+
+/// A probe's rows: (time, values).
+type Rows = Vec<(f64, Vec<f64>)>;
+
+/// A probe's name, completed rows and summary events.
+type ProbeRecord = (String, Rows, Vec<(String, f64)>);
+
+/// What a run of the case gave: per probe, its record.
+struct Outcome {
+    probes: Vec<ProbeRecord>,
+    end_time: f64,
+    fluid: (usize, usize),
+    inside_plate: usize,
+}
+
+impl Outcome {
+    fn probe(&self, name: &str) -> &ProbeRecord {
+        self.probes
+            .iter()
+            .find(|p| p.0 == name)
+            .unwrap_or_else(|| panic!("probe {name}"))
+    }
+    fn event(&self, probe: &str, name: &str) -> Option<f64> {
+        self.probe(probe)
+            .2
+            .iter()
+            .find(|e| e.0 == name)
+            .map(|e| e.1)
+    }
+}
+
+/// Run a case with its probes sampled as a run samples them.
+fn run<const D: usize>(case: &Case) -> Outcome {
+    let mut sim: Simulation<D> = simulation::<D>(case);
+    let fluid0 = fluid_count(&sim);
+    let mut probes: Vec<Box<dyn Probe<D>>> = case_probes::<D>(case);
+    let mut rows: Vec<Rows> = vec![vec![]; probes.len()];
+    let every = case.output.probe_interval;
+    let mut n = (sim.time / every - 1e-9).ceil() as usize;
+    loop {
+        if sim.time + 1e-9 >= n as f64 * every {
+            let ctx = ProbeContext {
+                particles: &sim.particles,
+                l0: sim.l0,
+                time: sim.time,
+                sim: Some(&sim),
+            };
+            for (p, r) in probes.iter_mut().zip(rows.iter_mut()) {
+                r.push((sim.time, p.sample(&ctx)));
+            }
+            n += 1;
+        }
+        if sim.time >= case.end_time - 1e-9 {
+            break;
+        }
+        let target = (n as f64 * every).min(case.end_time);
+        let dt = land_on(sim.time, sim.courant_dt(), target);
+        sim.advance(dt).expect("the step succeeds");
+        if (sim.time - target).abs() < 1e-9 {
+            sim.time = target;
+        }
+    }
+    let plate = &case.solid[0];
+    let p = &sim.particles;
+    let inside_plate = (0..p.len())
+        .filter(|&i| {
+            p.kind[i] == Kind::Fluid
+                && (0..D).all(|k| {
+                    p.pos[i][k] > plate.min[k] + 0.5 * L0 && p.pos[i][k] < plate.max[k] - 0.5 * L0
+                })
+        })
+        .count();
+    let probes = probes
+        .iter_mut()
+        .zip(rows)
+        .map(|(p, mut r)| {
+            p.finish(&mut r);
+            let ev = p.events(&r);
+            (p.name().to_string(), r, ev)
+        })
+        .collect();
+    Outcome {
+        probes,
+        end_time: sim.time,
+        fluid: (fluid0, fluid_count(&sim)),
+        inside_plate,
+    }
+}
+
+/// Contact, peak and drop times of the filtered Fz (column `col` of the force rows, per metre):
+/// (first contact, peak time, peak, first time after the peak below half of it).
+fn stages(out: &Outcome, col: usize) -> (f64, f64, f64, Option<f64>) {
+    let (_, rows, _) = out.probe("force_plate");
+    let contact = out
+        .event("force_plate", "first_contact_s")
+        .expect("the wave touches the plate");
+    let (t_peak, peak) = rows
+        .iter()
+        .map(|r| (r.0, r.1[col]))
+        .filter(|r| r.1.is_finite())
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("a force series");
+    let drop = rows
+        .iter()
+        .find(|r| r.0 > t_peak && r.1[col] < 0.5 * peak)
+        .map(|r| r.0);
+    (contact, t_peak, peak, drop)
+}
+
+#[test]
+fn three_d_plate_matches_2d_stages_and_measures_the_wetted_top() {
+    let c2 = case(2);
+    let c3 = case(3);
+    let started = std::time::Instant::now();
+    let two = run::<2>(&c2);
+    let three = run::<3>(&c3);
+    eprintln!(
+        "runs: {:.0} s; 3D fluid particles {}",
+        started.elapsed().as_secs_f64(),
+        three.fluid.0
+    );
+    for (dim, out) in [(2, &two), (3, &three)] {
+        assert!(
+            (out.end_time - END).abs() < 1e-9,
+            "{dim}D reaches {END} s: {}",
+            out.end_time
+        );
+        assert_eq!(out.fluid.0, out.fluid.1, "{dim}D: particle count constant");
+        assert_eq!(out.inside_plate, 0, "{dim}D: no fluid inside the plate");
+    }
+    // filtered Fz: 2D column 3 (N/m); 3D column 7 (N per metre of plate width)
+    let s2 = stages(&two, 3);
+    let s3 = stages(&three, 7);
+    let width = three
+        .event("force_plate", "width_m")
+        .expect("the plate's width");
+    eprintln!(
+        "2D: contact {:.3} s, Fz peak {:.2} N/m at {:.3} s, below half at {:?} s",
+        s2.0, s2.2, s2.1, s2.3
+    );
+    eprintln!(
+        "3D: contact {:.3} s, Fz peak {:.2} N/m ({:.3} N on {width:.3} m) at {:.3} s, below half at {:?} s; 3D/2D peak {:.3}",
+        s3.0,
+        s3.2,
+        s3.2 * width,
+        s3.1,
+        s3.3,
+        s3.2 / s2.2
+    );
+    assert!(s2.2 > 0.0 && s3.2 > 0.0, "Fz rises after contact");
+    assert!(
+        (s3.0 - s2.0).abs() < WITHIN,
+        "contact 3D {} vs 2D {} within {WITHIN} s",
+        s3.0,
+        s2.0
+    );
+    assert!(
+        (s3.1 - s2.1).abs() < WITHIN,
+        "Fz peak 3D {} vs 2D {} within {WITHIN} s",
+        s3.1,
+        s2.1
+    );
+    let (d2, d3) = (s2.3.expect("2D Fz drops"), s3.3.expect("3D Fz drops"));
+    assert!(
+        (d3 - d2).abs() < WITHIN,
+        "Fz drop 3D {d3} vs 2D {d2} within {WITHIN} s"
+    );
+    // the wetted top (3D only)
+    let (_, wet, ev) = three.probe("wetted_top");
+    let max = wet.iter().map(|r| r.1[0]).fold(0.0, f64::max);
+    eprintln!("wetted top: max fraction {max:.3}, events {ev:?}");
+    for r in wet {
+        for &v in &r.1 {
+            assert!((0.0..=1.0).contains(&v), "fraction {v} at {}", r.0);
+        }
+    }
+    assert!(
+        two.probes.iter().all(|p| p.0 != "wetted_top"),
+        "no wetted-top probe in 2D"
+    );
+}
