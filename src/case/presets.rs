@@ -35,7 +35,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ),
     (
         "solitary-plate-3d-near",
-        "case 5 started near the plate: the wave placed as a third-order solitary wave where the piston's is at 1.30 s, tank shortened to 1.8 m, to 2.4 s (3D, l0 = 8 mm; about 40 min on 2 cores)",
+        "case 5 started near the plate: the wave placed as a third-order solitary wave where the piston's is at 1.30 s, tank shortened to 1.8 m, to 2.4 s (3D, l0 = 8 mm; about 30 min on one core)",
     ),
 ];
 
@@ -44,7 +44,7 @@ pub const PLATE_NEAR_L0: f64 = 0.008;
 
 /// Default spacing of `solitary-plate-3d` (case 5): the coarsest whose lattice keeps the
 /// plate's clearance and top within 2 mm of the physical ones (underside 24 mm, top 40 mm above
-/// the water as built); about 2 h on the development machine (README, "Case 5"). At 1 cm the
+/// the water as built); about 75 min on one idle core here (README, "Case 5"). At 1 cm the
 /// underside is 3 cm above water 0.11 m deep and the wave barely touches it. The paper's 2 mm
 /// needs ~7 million particles.
 pub const PLATE_3D_L0: f64 = 0.008;
