@@ -202,10 +202,11 @@ fn run_dim<const D: usize>(
     let probe_every = case.output.probe_interval;
     let end = case.end_time;
     let eps = 1e-9 * end.max(1.0);
-    // the first output and probe times at or after the start
+    // the output and probe counters at the start: sampled at the start time itself, then on
+    // the multiples of their intervals after it
     let first = |every: f64| {
         if every > 0.0 {
-            ((case.start_time - eps) / every).ceil().max(0.0) as usize
+            ((case.start_time + eps) / every).floor().max(0.0) as usize
         } else {
             0
         }
