@@ -11,7 +11,10 @@
 //! contact, the rise to its peak and the drop (the first time after the peak it falls below
 //! half of it) within 0.08 s of the 2D run's; the wetted-top fractions lie in [0, 1].
 //!
-//! Measured (this test, 2026-12-14): see the numbers printed and README, "Case 5".
+//! Measured (this test, 2026-12-14): contact 2D 1.570 s / 3D 1.584 s, Fz peak 2D 1.579 s /
+//! 3D 1.588 s, drop below half 2D 1.593 s / 3D 1.629 s; peak 30.0 N/m in 2D, 6.97 N/m per metre
+//! of width in 3D (0.23 of 2D); the top stays dry at this resolution (README, "Case 5"). The
+//! "drop" here is the fall of the first impact's spike, not the paper's green-water drop.
 
 mod common;
 
