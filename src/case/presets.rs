@@ -263,7 +263,7 @@ pub const PLATE_PAPER_TIMES: [f64; 5] = [1.575, 1.75, 1.8, 2.0, 2.35];
 /// | 0.004 | 0.116 | 0.140 | 0.024 (6 l0) | 0.012 (3 l0) | 1.100 - 1.404 |
 /// | 0.008 | 0.112 | 0.136 | 0.024 (3 l0) | 0.016 (2 l0) | 1.104 - 1.408 |
 ///
-/// Below l0 = 8.5 mm the thickness would round to a single layer; the plate is then given
+/// At l0 coarser than 8.5 mm the thickness would round to a single layer; the plate is then given
 /// 2 l0 (at l0 = 1 cm: underside 0.14, top 0.16), the least a solid needs.
 ///
 /// In 3D the tank is 0.2 m wide and the plate spans y = 0.05 to 0.15 m (snapped alike: at
