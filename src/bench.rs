@@ -12,6 +12,9 @@ pub struct BenchResult {
     pub particles: usize,
     pub steps: usize,
     pub wall_s: f64,
+    /// CPU time of the process over the loop, all threads (on a shared machine the wall time
+    /// of a 1-thread run can be far above it).
+    pub cpu_s: f64,
     pub us_per_particle_step: f64,
     pub ppe_iterations_mean: f64,
     pub ppe_iterations_max: usize,
@@ -21,20 +24,34 @@ pub struct BenchResult {
     pub stages: StageTimes,
 }
 
+/// CPU time (user + system) of the whole process so far, in seconds.
+pub fn process_cpu_seconds() -> f64 {
+    // SAFETY: getrusage only writes the struct it is given.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) } != 0 {
+        return f64::NAN;
+    }
+    let tv = |t: libc::timeval| t.tv_sec as f64 + 1e-6 * t.tv_usec as f64;
+    tv(u.ru_utime) + tv(u.ru_stime)
+}
+
 fn time_loop<const D: usize>(case: &Case, threads: usize) -> Result<BenchResult, crate::RunError> {
     let mut sim = Simulation::<D>::new(case);
     let started = Instant::now();
+    let cpu0 = process_cpu_seconds();
     while sim.time < case.end_time - 1e-12 {
         let dt = sim.courant_dt().min(case.end_time - sim.time);
         sim.advance(dt)?;
     }
     let wall_s = started.elapsed().as_secs_f64();
+    let cpu_s = process_cpu_seconds() - cpu0;
     let particles = sim.particles.len();
     Ok(BenchResult {
         threads,
         particles,
         steps: sim.step,
         wall_s,
+        cpu_s,
         us_per_particle_step: 1e6 * wall_s / (particles as f64 * sim.step.max(1) as f64),
         ppe_iterations_mean: sim.stats.ppe_iterations_mean(),
         ppe_iterations_max: sim.stats.ppe_iterations_max,

@@ -123,19 +123,23 @@ fn main() -> ExitCode {
                 "case {} ({}D, l0 = {} m, to {} s)",
                 c.name, c.dim, c.l0, c.end_time
             );
-            println!("threads  particles  steps  wall_s  us/particle-step  PPE iter mean  max");
+            println!(
+                "threads  particles  steps  wall_s  us/particle-step  PPE iter mean  max  cpu_s  cpu us/particle-step"
+            );
             match mps::bench::bench(&c, &threads) {
                 Ok(rows) => {
                     for r in &rows {
                         println!(
-                            "{:>7}  {:>9}  {:>5}  {:>6.2}  {:>16.3}  {:>13.1}  {:>3}",
+                            "{:>7}  {:>9}  {:>5}  {:>6.2}  {:>16.3}  {:>13.1}  {:>3}  {:>5.2}  {:>20.3}",
                             r.threads,
                             r.particles,
                             r.steps,
                             r.wall_s,
                             r.us_per_particle_step,
                             r.ppe_iterations_mean,
-                            r.ppe_iterations_max
+                            r.ppe_iterations_max,
+                            r.cpu_s,
+                            1e6 * r.cpu_s / (r.particles as f64 * r.steps.max(1) as f64)
                         );
                     }
                     println!("time by stage, us per particle-step (share of the wall time):");

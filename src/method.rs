@@ -123,6 +123,18 @@ pub enum SolverKind {
     Direct,
 }
 
+/// Coarsening of the multigrid hierarchy (`cg-amg`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AmgCoarsening {
+    /// Classical Ruge-Stueben C/F splitting with direct interpolation.
+    RugeStueben,
+    /// Plain aggregation (piecewise-constant prolongation, over-interpolation 1.5).
+    Aggregation,
+    /// Smoothed aggregation (Jacobi-smoothed prolongation).
+    SmoothedAggregation,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SolverParams {
@@ -135,6 +147,8 @@ pub struct SolverParams {
     pub amg_rebuild_growth: f64,
     /// `cg-amg`: rebuild the hierarchy at the latest after this many solves (1: every step).
     pub amg_max_reuse: usize,
+    /// `cg-amg`: how the hierarchy coarsens.
+    pub amg_coarsening: AmgCoarsening,
 }
 
 impl Default for SolverParams {
@@ -144,7 +158,8 @@ impl Default for SolverParams {
             tolerance: 1e-8,
             max_iterations: 5000,
             amg_rebuild_growth: 1.5,
-            amg_max_reuse: 50,
+            amg_max_reuse: 1,
+            amg_coarsening: AmgCoarsening::RugeStueben,
         }
     }
 }

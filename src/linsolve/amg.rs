@@ -10,6 +10,7 @@
 
 use super::cg::Preconditioner;
 use super::{CsrMatrix, SolverError};
+use crate::method::AmgCoarsening;
 use algebra_linear::sparse::amgcl::{Amg, AmgParams, Coarsening, CoarseningParams, Smoother};
 use rayon::prelude::*;
 
@@ -81,11 +82,22 @@ impl AmgPreconditioner {
     }
 
     /// Build the hierarchy of `a`, whose unknown u is particle `ids[u]`.
-    pub fn build(&mut self, a: &CsrMatrix, ids: &[u32]) -> Result<(), SolverError> {
+    pub fn build(
+        &mut self,
+        a: &CsrMatrix,
+        ids: &[u32],
+        coarsening: AmgCoarsening,
+    ) -> Result<(), SolverError> {
         self.cols.clear();
         self.cols.extend(a.col.iter().map(|&c| c as usize));
         let params = AmgParams {
-            coarsening: Coarsening::RugeStuben(CoarseningParams::default()),
+            coarsening: match coarsening {
+                AmgCoarsening::RugeStueben => Coarsening::RugeStuben(CoarseningParams::default()),
+                AmgCoarsening::Aggregation => Coarsening::Aggregation(Default::default()),
+                AmgCoarsening::SmoothedAggregation => {
+                    Coarsening::SmoothedAggregation(Default::default())
+                }
+            },
             smoother: Smoother::GaussSeidel,
             ..AmgParams::default()
         };

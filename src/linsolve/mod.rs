@@ -73,7 +73,7 @@ impl Solver {
                 let amg = &mut self.amg;
                 let stale = !amg.has_hierarchy() || amg.solves_since_build >= params.amg_max_reuse;
                 if stale {
-                    amg.build(a, ids)?;
+                    amg.build(a, ids, params.amg_coarsening)?;
                 } else {
                     amg.carry(a, ids);
                 }
