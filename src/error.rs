@@ -1,6 +1,6 @@
 //! Typed errors of the library, worded for the user (which file, which key, what was expected).
 
-use crate::linsolve::SolverError;
+use crate::output::Failure;
 use std::path::PathBuf;
 
 /// A problem with a case description.
@@ -16,6 +16,13 @@ pub enum CaseError {
     #[error("{file}: key `{key}`: {message}")]
     Invalid {
         file: String,
+        key: String,
+        message: String,
+    },
+    #[error("{file}, line {line}: key `{key}`: {message}")]
+    InvalidAt {
+        file: String,
+        line: usize,
         key: String,
         message: String,
     },
@@ -39,18 +46,23 @@ pub enum RunError {
         path: PathBuf,
         source: std::io::Error,
     },
-    #[error("step {step} (t = {time:.6} s): {source}")]
-    Solver {
+    /// The blow-up guard or the pressure solver stopped the run; the diagnosis.
+    #[error("step {} (t = {:.6} s): {}", .0.step, .0.time_s, .0.message)]
+    BlowUp(Box<Failure>),
+    /// SIGINT or SIGTERM (its number) stopped the run after writing a checkpoint.
+    #[error(
+        "interrupted by signal {signal} at step {step} (t = {time:.6} s); checkpoint {checkpoint}: continue with `mps run --restart {run_dir}`"
+    )]
+    Interrupted {
+        signal: i32,
         step: usize,
         time: f64,
-        source: SolverError,
+        checkpoint: String,
+        run_dir: String,
     },
-    #[error("step {step} (t = {time:.6} s): {message}")]
-    BlowUp {
-        step: usize,
-        time: f64,
-        message: String,
-    },
+    /// `--restart`: no usable checkpoint, or one that belongs to another case.
+    #[error("cannot restart from {dir}: {message}")]
+    Restart { dir: PathBuf, message: String },
 }
 
 impl RunError {

@@ -19,8 +19,10 @@
 pub mod bench;
 pub mod bodies;
 pub mod case;
+pub mod checkpoint;
 pub mod dim;
 pub mod error;
+pub mod guard;
 pub mod kernel;
 pub mod linsolve;
 pub mod method;

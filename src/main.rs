@@ -5,8 +5,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use mps::case::{self, PRESETS};
 use mps::run::{Progress, RunOptions, run_case};
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize};
 use std::time::Instant;
 
 #[derive(Parser)]
@@ -22,13 +24,19 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a preset or a case file into a run folder.
+    /// Run a preset or a case file into a run folder (or continue one: --restart DIR).
     Run {
-        /// A preset name (see `mps presets`) or a case file (.toml).
-        case: String,
+        /// A preset name (see `mps presets`) or a case file (.toml); with --restart, the
+        /// run folder's case.toml by default.
+        #[arg(required_unless_present = "restart")]
+        case: Option<String>,
         /// Run folder (default: runs/<case name>-<timestamp>).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "restart")]
         out: Option<PathBuf>,
+        /// Continue the run in this folder from its newest intact checkpoint (the case must be
+        /// the checkpoint's).
+        #[arg(long, value_name = "DIR")]
+        restart: Option<PathBuf>,
         /// Override a key of the case by its dotted path, e.g. --set l0=0.004.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
@@ -61,17 +69,25 @@ enum Command {
 
 /// Load a preset or file, apply overrides, resolve and validate.
 fn load(spec: &str, sets: &[String]) -> Result<mps::case::Case, mps::CaseError> {
-    let path = Path::new(spec);
-    let is_file = spec.ends_with(".toml") || path.exists();
-    let (mut table, source) = if is_file {
-        (case::load_file(path)?, spec.to_string())
-    } else {
-        (case::load_preset(spec)?, format!("preset {spec}"))
-    };
-    for s in sets {
-        case::apply_set(&mut table, s)?;
+    case::load_spec(spec, sets)
+}
+
+/// SIGINT and SIGTERM set the returned flag to their number (the run checkpoints and stops);
+/// a second one ends the process at once.
+fn stop_on_signals() -> Option<Arc<AtomicUsize>> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let stop = Arc::new(AtomicUsize::new(0));
+    let seen = Arc::new(AtomicBool::new(false));
+    for sig in [SIGINT, SIGTERM] {
+        let ok = signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, seen.clone())
+            .and_then(|_| signal_hook::flag::register(sig, seen.clone()))
+            .and_then(|_| signal_hook::flag::register_usize(sig, stop.clone(), sig as usize));
+        if let Err(e) = ok {
+            eprintln!("warning: cannot handle signal {sig}: {e}");
+            return None;
+        }
     }
-    case::resolve(table, &source)
+    Some(stop)
 }
 
 fn timestamp() -> String {
@@ -159,18 +175,33 @@ fn main() -> ExitCode {
         Command::Run {
             case,
             out,
+            restart,
             set,
             threads,
             force,
         } => {
-            let c = match load(&case, &set) {
+            let spec = match (&case, &restart) {
+                (Some(c), _) => c.clone(),
+                (None, Some(dir)) => dir.join("case.toml").display().to_string(),
+                (None, None) => unreachable!("clap requires a case or --restart"),
+            };
+            if let Some(dir) = &restart
+                && !dir.join("case.toml").is_file()
+            {
+                eprintln!(
+                    "error: cannot restart from {}: not a run folder (no case.toml)",
+                    dir.display()
+                );
+                return ExitCode::from(2);
+            }
+            let c = match load(&spec, &set) {
                 Ok(c) => c,
                 Err(e) => {
                     eprintln!("error: {e}");
                     return ExitCode::from(2);
                 }
             };
-            let out = out.unwrap_or_else(|| {
+            let out = restart.clone().or(out).unwrap_or_else(|| {
                 PathBuf::from("runs").join(format!("{}-{}", c.name, timestamp()))
             });
             let threads = threads
@@ -179,6 +210,8 @@ fn main() -> ExitCode {
                 out_dir: out.clone(),
                 threads,
                 force,
+                restart: restart.is_some(),
+                stop: stop_on_signals(),
             };
             let bar = std::io::stderr().is_terminal().then(|| {
                 let b = ProgressBar::new(1000);
@@ -229,6 +262,17 @@ fn main() -> ExitCode {
                         out.display()
                     );
                     ExitCode::SUCCESS
+                }
+                Err(mps::RunError::Interrupted { signal, .. }) => {
+                    eprintln!(
+                        "stopped: {}",
+                        result
+                            .as_ref()
+                            .err()
+                            .map(|e| e.to_string())
+                            .unwrap_or_default()
+                    );
+                    ExitCode::from((128 + signal.clamp(0, 127)) as u8)
                 }
                 Err(e) => {
                     eprintln!("error: {e}");

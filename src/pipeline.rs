@@ -2,9 +2,12 @@
 
 use crate::bodies::{Bodies, MotionLaw};
 use crate::case::{Case, build};
+use crate::checkpoint::SavedSim;
 use crate::dim::{self, Vector};
 use crate::error::CaseError;
 use crate::error::RunError;
+use crate::guard::{Guard, diagnose};
+use crate::linsolve::SolveReport;
 use crate::method::MethodParams;
 use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
@@ -50,8 +53,10 @@ pub struct Simulation<const D: usize> {
     pub nu: f64,
     pub gravity: Vector<D>,
     pub dt_max: f64,
-    /// A fluid speed above this stops the run as blown up (m/s).
-    pub speed_limit: f64,
+    /// The blow-up guard checked after every step (its `speed_limit` in m/s).
+    pub guard: Guard<D>,
+    /// The report of the last pressure solve.
+    pub last_solve: SolveReport,
     /// By body id: a fixed block (not the tank) whose negative pressures are clamped
     /// (`method.clamp_wall_pressure`).
     clamped_bodies: Vec<bool>,
@@ -87,6 +92,7 @@ impl<const D: usize> Simulation<D> {
             .map(|(b, m)| b > 0 && matches!(m, MotionLaw::Fixed))
             .collect();
         let bodies = Bodies::new(&built.particles, &built.bodies, motions);
+        let guard = Guard::new(case, &built.particles, &bodies);
         let method = case.method.clone();
         let re_lap = if D == 2 {
             method.re_laplacian_2d
@@ -119,8 +125,8 @@ impl<const D: usize> Simulation<D> {
             nu: case.fluid.viscosity,
             gravity: dim::gravity::<D>(g),
             dt_max,
-            // free fall from 20 times the tank height: no physical flow of the case gets there
-            speed_limit: (2.0 * g.max(1.0) * 20.0 * case.tank.height).sqrt(),
+            guard,
+            last_solve: SolveReport::default(),
             method,
             clamped_bodies,
             buf_a: vec![],
@@ -141,6 +147,62 @@ impl<const D: usize> Simulation<D> {
         self.nb.rebuild(&self.particles.pos);
         self.ops
             .pair_weights(&self.nb, &mut self.w_small, &mut self.w_lap);
+    }
+
+    /// Put back a saved state (a checkpoint of this case): particles, neighbour list (the
+    /// pair weights are recomputed from its distances, bit for bit), clock and totals.
+    pub fn restore(&mut self, saved: SavedSim<D>) -> Result<(), String> {
+        let (built, p) = (&self.particles, &saved.particles);
+        if p.len() != built.len() || p.kind != built.kind || p.body != built.body {
+            return Err(format!(
+                "the checkpoint holds {} particles of other kinds or bodies than the {} this case builds",
+                p.len(),
+                built.len()
+            ));
+        }
+        let lens = [
+            p.vel.len(),
+            p.normal.len(),
+            p.pressure.len(),
+            p.n.len(),
+            p.surface.len(),
+            p.carrier.len(),
+        ];
+        let pairs = saved.nb_j.len();
+        if lens.iter().any(|&l| l != p.len())
+            || saved.nb_start.len() != p.len() + 1
+            || saved.nb_r.len() != pairs
+            || saved.nb_start.first() != Some(&0)
+            || saved.nb_start.last() != Some(&pairs)
+            || saved.nb_start.windows(2).any(|w| w[0] > w[1])
+            || saved.nb_j.iter().any(|&j| j as usize >= p.len())
+        {
+            return Err("inconsistent particle or neighbour arrays".into());
+        }
+        self.particles = saved.particles;
+        self.nb.start = saved.nb_start;
+        self.nb.j = saved.nb_j;
+        self.nb.r = saved.nb_r;
+        self.ops
+            .pair_weights(&self.nb, &mut self.w_small, &mut self.w_lap);
+        self.time = saved.time;
+        self.step = saved.step;
+        self.stats = saved.stats;
+        self.last_solve = saved.last_solve;
+        Ok(())
+    }
+
+    /// The diagnosis of a failure of the current step, as a run error.
+    fn failure(&self, reason: &str, detail: &str, culprits: &[usize]) -> RunError {
+        RunError::BlowUp(Box::new(diagnose(
+            reason,
+            detail,
+            self.step,
+            self.time,
+            culprits,
+            &self.particles,
+            self.last_solve,
+        )))
     }
 
     /// Largest fluid speed.
@@ -168,13 +230,13 @@ impl<const D: usize> Simulation<D> {
         // the number-density source scales as 1/dt^2: a sliver step would kick the particles
         let floor = 1e-3 * self.courant_dt();
         if dt.is_nan() || dt < floor {
-            return Err(RunError::BlowUp {
-                step: self.step,
-                time: self.time,
-                message: format!(
+            return Err(self.failure(
+                "time step",
+                &format!(
                     "time step {dt:.3e} s below the floor {floor:.3e} s (1e-3 of the Courant step)"
                 ),
-            });
+                &[],
+            ));
         }
         let m = &self.method;
         // 1. explicit part: viscosity and gravity, r*
@@ -215,27 +277,38 @@ impl<const D: usize> Simulation<D> {
             &m.surface,
         );
         // 6-7. pressure equation, negative-pressure clamp
-        let (report, isolated) = self
-            .pressure
-            .solve(
-                &self.ops,
-                &self.nb,
-                &self.w_small,
-                &self.w_lap,
-                &mut self.particles,
-                m,
-                PressureInputs {
-                    rho: self.rho,
-                    dt,
-                    gravity: self.gravity,
-                    clamped_bodies: &self.clamped_bodies,
-                },
-            )
-            .map_err(|source| RunError::Solver {
-                step: self.step,
-                time: self.time,
-                source,
-            })?;
+        let solved = self.pressure.solve(
+            &self.ops,
+            &self.nb,
+            &self.w_small,
+            &self.w_lap,
+            &mut self.particles,
+            m,
+            PressureInputs {
+                rho: self.rho,
+                dt,
+                gravity: self.gravity,
+                clamped_bodies: &self.clamped_bodies,
+            },
+        );
+        let (report, isolated) = match solved {
+            Ok(r) => r,
+            Err(source) => {
+                if let crate::linsolve::SolverError::NotConverged {
+                    iterations,
+                    residual,
+                    ..
+                } = source
+                {
+                    self.last_solve = SolveReport {
+                        iterations,
+                        residual,
+                    };
+                }
+                return Err(self.failure("pressure solve", &source.to_string(), &[]));
+            }
+        };
+        self.last_solve = report;
         self.stats.solves += 1;
         self.stats.ppe_iterations_sum += report.iterations;
         self.stats.ppe_iterations_max = self.stats.ppe_iterations_max.max(report.iterations);
@@ -280,37 +353,8 @@ impl<const D: usize> Simulation<D> {
     }
 
     fn check_finite(&self) -> Result<(), RunError> {
-        let p = &self.particles;
-        let vmax = self.max_speed();
-        if vmax > self.speed_limit {
-            let worst = (0..p.len())
-                .filter(|&i| p.kind[i] == Kind::Fluid)
-                .max_by(|&a, &b| dim::norm(&p.vel[a]).total_cmp(&dim::norm(&p.vel[b])))
-                .unwrap_or(0);
-            return Err(RunError::BlowUp {
-                step: self.step,
-                time: self.time,
-                message: format!(
-                    "blow-up: fluid particle {worst} at {:?} moves at {vmax:.3e} m/s, above the limit {:.1} m/s",
-                    p.pos[worst], self.speed_limit
-                ),
-            });
-        }
-        for i in 0..p.len() {
-            if p.kind[i] == Kind::Fluid
-                && !(p.pos[i].iter().all(|v| v.is_finite())
-                    && p.vel[i].iter().all(|v| v.is_finite())
-                    && p.pressure[i].is_finite())
-            {
-                return Err(RunError::BlowUp {
-                    step: self.step,
-                    time: self.time,
-                    message: format!(
-                        "particle {i} has a non-finite position, velocity or pressure"
-                    ),
-                });
-            }
-        }
-        Ok(())
+        self.guard
+            .inspect(&self.particles, &self.bodies, self.time)
+            .map_err(|trip| self.failure(trip.reason, &trip.detail, &trip.particles))
     }
 }

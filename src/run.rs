@@ -1,11 +1,13 @@
-//! Running a case into a run folder: the time loop with output times, probes and the summary.
+//! Running a case into a run folder: the time loop with output times, probes, checkpoints
+//! (and the restart from one), the stop on a signal, the blow-up diagnosis and the summary.
 
 use crate::case::Case;
 use crate::case::Motion;
+use crate::checkpoint::{self, RunProgress};
 use crate::error::RunError;
 use crate::output::plot::{self, Panel, Snapshot};
 use crate::output::summary::ParticleCounts;
-use crate::output::{CsvWriter, SnapshotSeries, Summary, write_summary};
+use crate::output::{SnapshotSeries, Summary, write_csv, write_summary, write_vtu};
 use crate::particles::Kind;
 use crate::pipeline::Simulation;
 use crate::probes::{
@@ -14,16 +16,24 @@ use crate::probes::{
 };
 use crate::step::timestep::land_on;
 use crate::waves::ExpectedWave;
+use std::any::Any;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// Where and how to run.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct RunOptions {
     pub out_dir: PathBuf,
     pub threads: usize,
     /// Overwrite a non-empty run folder.
     pub force: bool,
+    /// Continue the run in `out_dir` from its newest intact checkpoint (`mps run --restart`).
+    pub restart: bool,
+    /// Set to a signal number (SIGINT, SIGTERM) to stop: the run writes a checkpoint at the end
+    /// of the current step and returns [`RunError::Interrupted`].
+    pub stop: Option<Arc<AtomicUsize>>,
 }
 
 /// Progress of a running case, for a progress bar or log lines.
@@ -35,6 +45,19 @@ pub struct Progress {
     pub wall_s: f64,
     pub max_speed: f64,
     pub ppe_iterations: f64,
+}
+
+/// Sees the simulation after every step (and at the start): the validation cases measure
+/// through it. `sim` is a `Simulation<2>` or a `Simulation<3>`.
+pub trait Observer {
+    fn observe(&mut self, sim: &dyn Any);
+}
+
+/// An observer that does nothing.
+pub struct NoObserver;
+
+impl Observer for NoObserver {
+    fn observe(&mut self, _sim: &dyn Any) {}
 }
 
 /// Refuse a non-empty existing folder unless forced, then create it.
@@ -56,14 +79,35 @@ pub fn run_case(
     opts: &RunOptions,
     progress: &mut (dyn FnMut(&Progress) + Send),
 ) -> Result<Summary, RunError> {
-    prepare_run_dir(&opts.out_dir, opts.force)?;
+    run_case_observed(case, opts, progress, &mut NoObserver)
+}
+
+/// [`run_case`] with an observer called after every step.
+pub fn run_case_observed(
+    case: &Case,
+    opts: &RunOptions,
+    progress: &mut (dyn FnMut(&Progress) + Send),
+    observer: &mut (dyn Observer + Send),
+) -> Result<Summary, RunError> {
+    if opts.restart {
+        if !opts.out_dir.join("case.toml").is_file() {
+            return Err(RunError::Restart {
+                dir: opts.out_dir.clone(),
+                message: "not a run folder (no case.toml)".into(),
+            });
+        }
+        std::fs::create_dir_all(opts.out_dir.join("probes"))
+            .map_err(|e| RunError::write(&opts.out_dir, e))?;
+    } else {
+        prepare_run_dir(&opts.out_dir, opts.force)?;
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads.max(1))
         .build()
         .map_err(|e| RunError::write(&opts.out_dir, std::io::Error::other(e)))?;
     pool.install(|| match case.dim {
-        2 => run_dim::<2>(case, opts, progress),
-        _ => run_dim::<3>(case, opts, progress),
+        2 => run_dim::<2>(case, opts, progress, observer),
+        _ => run_dim::<3>(case, opts, progress, observer),
     })
 }
 
@@ -129,18 +173,148 @@ pub fn case_probes<const D: usize>(case: &Case) -> Vec<Box<dyn Probe<D>>> {
     probes
 }
 
+/// The first dotted key at which two TOML values differ.
+fn first_difference(a: &toml::Value, b: &toml::Value, path: &str) -> Option<String> {
+    use toml::Value;
+    let join = |k: &str| {
+        if path.is_empty() {
+            k.to_string()
+        } else {
+            format!("{path}.{k}")
+        }
+    };
+    match (a, b) {
+        (Value::Table(x), Value::Table(y)) => {
+            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            keys.into_iter().find_map(|k| match (x.get(k), y.get(k)) {
+                (Some(u), Some(v)) => first_difference(u, v, &join(k)),
+                _ => Some(join(k)),
+            })
+        }
+        (Value::Array(x), Value::Array(y)) if x.len() == y.len() => x
+            .iter()
+            .zip(y)
+            .enumerate()
+            .find_map(|(k, (u, v))| first_difference(u, v, &join(&k.to_string()))),
+        _ if a == b => None,
+        _ => Some(if path.is_empty() {
+            "(the whole case)".into()
+        } else {
+            path.to_string()
+        }),
+    }
+}
+
+/// The newest intact checkpoint of `dir` for this case (the state, the progress, the path and
+/// why newer files were skipped); refuses a checkpoint of another case.
+fn load_checkpoint<const D: usize>(
+    dir: &Path,
+    case_toml: &str,
+) -> Result<(checkpoint::Checkpoint<D>, PathBuf, Vec<String>), RunError> {
+    let refuse = |message: String| RunError::Restart {
+        dir: dir.to_path_buf(),
+        message,
+    };
+    let mut mismatch = None;
+    let loaded = checkpoint::load_latest(dir, |payload| {
+        let (_, saved_case) = checkpoint::peek(payload)?;
+        if saved_case != case_toml {
+            let key = match (
+                toml::from_str::<toml::Value>(&saved_case),
+                toml::from_str::<toml::Value>(case_toml),
+            ) {
+                (Ok(a), Ok(b)) => first_difference(&a, &b, ""),
+                _ => None,
+            };
+            mismatch = Some(key.unwrap_or_else(|| "(unreadable)".into()));
+            return Err(checkpoint::DecodeError("another case".into()));
+        }
+        checkpoint::decode::<D>(payload)
+    });
+    match loaded {
+        Ok((path, ck, skipped)) => Ok((ck, path, skipped)),
+        Err(_) if mismatch.is_some() => Err(refuse(format!(
+            "the case differs from the checkpoint's at key `{}` (a restart continues the same case; start a new run for a changed one)",
+            mismatch.unwrap_or_default()
+        ))),
+        Err(skipped) if skipped.is_empty() => Err(refuse(format!(
+            "no checkpoint in {}",
+            checkpoint::folder(dir).display()
+        ))),
+        Err(skipped) => Err(refuse(format!(
+            "no intact checkpoint: {}",
+            skipped.join("; ")
+        ))),
+    }
+}
+
+/// Rewrite every probe's CSV from its rows (atomically).
+fn write_probe_files<const D: usize>(
+    dir: &Path,
+    probes: &[Box<dyn Probe<D>>],
+    history: &[Vec<(f64, Vec<f64>)>],
+) -> Result<(), RunError> {
+    for (pr, rows) in probes.iter().zip(history) {
+        let path = dir.join("probes").join(format!("{}.csv", pr.name()));
+        write_csv(&path, &pr.comment(), &pr.columns(), rows)
+            .map_err(|e| RunError::write(&path, e))?;
+    }
+    Ok(())
+}
+
 fn run_dim<const D: usize>(
     case: &Case,
     opts: &RunOptions,
     progress: &mut (dyn FnMut(&Progress) + Send),
+    observer: &mut (dyn Observer + Send),
 ) -> Result<Summary, RunError> {
     let dir = &opts.out_dir;
     let started = Instant::now();
     let toml_text = toml::to_string(case).expect("a case serialises");
-    std::fs::write(dir.join("case.toml"), toml_text)
-        .map_err(|e| RunError::write(dir.join("case.toml"), e))?;
-
     let mut sim = Simulation::<D>::try_new(case)?;
+    let mut probes = case_probes::<D>(case);
+    let mut warnings: Vec<String> = vec![];
+    let (mut prog, mut snaps) = if opts.restart {
+        let (ck, path, skipped) = load_checkpoint::<D>(dir, &toml_text)?;
+        for s in skipped {
+            warn(&mut warnings, format!("skipped checkpoint {s}"));
+        }
+        sim.restore(ck.sim).map_err(|message| RunError::Restart {
+            dir: dir.clone(),
+            message: format!("{}: {message}", path.display()),
+        })?;
+        let prog = ck.progress;
+        if prog.history.len() != probes.len() || prog.probe_states.len() != probes.len() {
+            return Err(RunError::Restart {
+                dir: dir.clone(),
+                message: format!("{}: probe records do not match the case", path.display()),
+            });
+        }
+        for (pr, st) in probes.iter_mut().zip(&prog.probe_states) {
+            pr.restore(st);
+        }
+        tracing::info!(
+            "restarting from {} (step {}, t = {} s)",
+            path.display(),
+            sim.step,
+            sim.time
+        );
+        let snaps = SnapshotSeries::resume(dir, prog.snapshots.clone())
+            .map_err(|e| RunError::write(dir.join("particles.pvd"), e))?;
+        (prog, snaps)
+    } else {
+        crate::output::atomic::write_bytes(&dir.join("case.toml"), toml_text.as_bytes(), false)
+            .map_err(|e| RunError::write(dir.join("case.toml"), e))?;
+        let snaps = SnapshotSeries::new(dir).map_err(|e| RunError::write(dir, e))?;
+        let prog = RunProgress {
+            history: vec![vec![]; probes.len()],
+            ..Default::default()
+        };
+        (prog, snaps)
+    };
+    warnings.extend(prog.warnings.iter().cloned());
     let p = &sim.particles;
     let counts = ParticleCounts {
         fluid: p.count(Kind::Fluid),
@@ -158,80 +332,92 @@ fn run_dim<const D: usize>(
         status: "running".into(),
         ..Default::default()
     };
-    let mut probes = case_probes::<D>(case);
-    let mut writers = Vec::new();
-    for pr in &probes {
-        let path = dir.join("probes").join(format!("{}.csv", pr.name()));
-        writers.push(
-            CsvWriter::create(&path, &pr.comment(), &pr.columns())
-                .map_err(|e| RunError::write(&path, e))?,
-        );
-    }
-    let mut snaps = SnapshotSeries::new(dir).map_err(|e| RunError::write(dir, e))?;
-    // every probe's rows, kept for the end of the run, the plots and the summary's events
-    let mut history: Vec<Vec<(f64, Vec<f64>)>> = vec![vec![]; probes.len()];
+    // the files of the records so far: headers on a new run, the checkpoint's rows on a restart
+    write_probe_files(dir, &probes, &prog.history)?;
     let mut shots: Vec<f64> = case.output.snapshot_times.clone();
     shots.sort_by(f64::total_cmp);
     shots.dedup();
-    let mut n_shot = 0usize;
-    let mut warnings: Vec<String> = vec![];
 
     let out_every = case.output.interval;
     let probe_every = case.output.probe_interval;
-    let (mut n_out, mut n_probe) = (0usize, 0usize);
     let end = case.end_time;
     let eps = 1e-9 * end.max(1.0);
+    let elapsed_before = prog.elapsed_s;
+    let wall = |started: &Instant| elapsed_before + started.elapsed().as_secs_f64();
+    let mut last_checkpoint: Option<PathBuf> = checkpoint::list(dir).into_iter().next();
+    let (mut ck_step, mut ck_wall) = (sim.step, Instant::now());
+    observer.observe(&sim);
 
     let result = (|| -> Result<(), RunError> {
         loop {
             let t = sim.time;
             // outputs due now
-            if t + eps >= n_probe as f64 * probe_every {
+            if t + eps >= prog.n_probe as f64 * probe_every {
                 let ctx = ProbeContext {
                     particles: &sim.particles,
                     l0: sim.l0,
                     time: t,
                     sim: Some(&sim),
                 };
-                for ((pr, w), h) in probes
-                    .iter_mut()
-                    .zip(writers.iter_mut())
-                    .zip(history.iter_mut())
-                {
+                for (pr, h) in probes.iter_mut().zip(prog.history.iter_mut()) {
                     let row = pr.sample(&ctx);
-                    w.row(t, &row)
-                        .map_err(|e| RunError::write(dir.join("probes"), e))?;
                     h.push((t, row));
                 }
-                n_probe += 1;
+                prog.n_probe += 1;
             }
-            while n_shot < shots.len() && shots[n_shot] < t - eps {
-                n_shot += 1; // before the start
+            while prog.n_shot < shots.len() && shots[prog.n_shot] < t - eps {
+                prog.n_shot += 1; // before the start
             }
-            if n_shot < shots.len() && (shots[n_shot] - t).abs() <= eps {
+            if prog.n_shot < shots.len() && (shots[prog.n_shot] - t).abs() <= eps {
                 if let Err(e) = snapshot_plot(case, &sim, dir) {
                     warn(&mut warnings, format!("snapshot plot at t = {t}: {e}"));
                 }
-                n_shot += 1;
+                prog.n_shot += 1;
             }
-            if out_every > 0.0 && t + eps >= n_out as f64 * out_every {
+            if out_every > 0.0 && t + eps >= prog.n_out as f64 * out_every {
                 snaps
                     .write(t, &sim.particles)
                     .map_err(|e| RunError::write(dir.join("particles"), e))?;
-                for w in writers.iter_mut() {
-                    w.flush()
-                        .map_err(|e| RunError::write(dir.join("probes"), e))?;
-                }
-                n_out += 1;
+                write_probe_files(dir, &probes, &prog.history)?;
+                prog.n_out += 1;
             }
             if t >= end - eps {
                 break;
             }
-            let mut target = (n_probe as f64 * probe_every).min(end);
-            if out_every > 0.0 {
-                target = target.min(n_out as f64 * out_every);
+            // a consistent point: the outputs of time t are done, the step to t + dt not begun
+            let signal = opts.stop.as_ref().map_or(0, |s| s.load(Ordering::SeqCst));
+            let every = case.output.checkpoint_steps;
+            let wall_every = case.output.checkpoint_wall_s;
+            let due = sim.step > ck_step
+                && ((every > 0 && sim.step >= ck_step + every)
+                    || (wall_every > 0.0 && ck_wall.elapsed().as_secs_f64() >= wall_every));
+            if signal != 0 || due {
+                prog.elapsed_s = wall(&started);
+                prog.snapshots = snaps.entries().to_vec();
+                prog.warnings = warnings.clone();
+                prog.probe_states = probes.iter().map(|p| p.state()).collect();
+                let payload = checkpoint::encode(&toml_text, &sim, &prog);
+                let path = checkpoint::store(dir, sim.step, &payload)
+                    .map_err(|e| RunError::write(checkpoint::folder(dir), e))?;
+                write_probe_files(dir, &probes, &prog.history)?;
+                last_checkpoint = Some(path.clone());
+                ck_step = sim.step;
+                ck_wall = Instant::now();
+                if signal != 0 {
+                    return Err(RunError::Interrupted {
+                        signal: signal as i32,
+                        step: sim.step,
+                        time: sim.time,
+                        checkpoint: path.display().to_string(),
+                        run_dir: dir.display().to_string(),
+                    });
+                }
             }
-            if let Some(&ts) = shots.get(n_shot) {
+            let mut target = (prog.n_probe as f64 * probe_every).min(end);
+            if out_every > 0.0 {
+                target = target.min(prog.n_out as f64 * out_every);
+            }
+            if let Some(&ts) = shots.get(prog.n_shot) {
                 target = target.min(ts);
             }
             let dt = land_on(t, sim.courant_dt(), target);
@@ -239,6 +425,7 @@ fn run_dim<const D: usize>(
             if (sim.time - target).abs() <= eps {
                 sim.time = target;
             }
+            observer.observe(&sim);
             if sim.step.is_multiple_of(20) || sim.time >= end - eps {
                 progress(&Progress {
                     time: sim.time,
@@ -253,38 +440,56 @@ fn run_dim<const D: usize>(
         Ok(())
     })();
 
-    for w in writers.iter_mut() {
-        let _ = w.flush();
-    }
-    drop(writers);
-    // complete the probes' series (filtered columns), rewrite their files, collect events
-    for (pr, rows) in probes.iter_mut().zip(history.iter_mut()) {
-        if pr.finish(rows) {
-            let path = dir.join("probes").join(format!("{}.csv", pr.name()));
-            let rewrite = || -> std::io::Result<()> {
-                let mut w = CsvWriter::create(&path, &pr.comment(), &pr.columns())?;
-                for (t, row) in rows.iter() {
-                    w.row(*t, row)?;
-                }
-                w.flush()
-            };
-            if let Err(e) = rewrite() {
-                warn(&mut warnings, format!("rewriting {}: {e}", path.display()));
-            }
+    let interrupted = matches!(result, Err(RunError::Interrupted { .. }));
+    if let Err(RunError::BlowUp(f)) = &result {
+        // the blown-up state, for diagnosis; the snapshots and checkpoints before it are kept
+        let path = dir.join("failure.vtu");
+        match write_vtu(&path, &sim.particles) {
+            Ok(()) => tracing::error!(
+                "run stopped: the state at the failure is in {}",
+                path.display()
+            ),
+            Err(e) => warn(&mut warnings, format!("writing {}: {e}", path.display())),
         }
+        summary.failure = Some((**f).clone());
+    }
+    // complete the probes' series (filtered columns), collect events; an interrupted run keeps
+    // its raw rows, which the restart continues
+    if !interrupted {
+        for (pr, rows) in probes.iter_mut().zip(prog.history.iter_mut()) {
+            pr.finish(rows);
+        }
+    }
+    if let Err(e) = write_probe_files(dir, &probes, &prog.history) {
+        warn(&mut warnings, e.to_string());
+    }
+    for (pr, rows) in probes.iter().zip(prog.history.iter()) {
         for (k, v) in pr.events(rows) {
             summary.events.insert(k, v);
         }
     }
     summary.steps = sim.step;
     summary.simulated_time_s = sim.time;
-    summary.wall_time_s = started.elapsed().as_secs_f64();
+    summary.wall_time_s = wall(&started);
     summary.ppe_iterations_mean = sim.stats.ppe_iterations_mean();
     summary.ppe_iterations_max = sim.stats.ppe_iterations_max;
     summary.max_speed_end_m_per_s = sim.max_speed();
-    gauge_results(case, &probes, &history, dir, &mut summary, &mut warnings);
-    force_plot::<D>(case, &probes, &history, dir, &mut warnings);
+    if !interrupted {
+        gauge_results(
+            case,
+            &probes,
+            &prog.history,
+            dir,
+            &mut summary,
+            &mut warnings,
+        );
+        force_plot::<D>(case, &probes, &prog.history, dir, &mut warnings);
+    }
     summary.warnings = warnings;
+    summary.checkpoint = match (&result, &last_checkpoint) {
+        (Err(_), Some(p)) => Some(p.display().to_string()),
+        _ => None,
+    };
     summary.status = match &result {
         Ok(()) => "completed".into(),
         Err(e) => format!("failed: {e}"),

@@ -8,6 +8,36 @@ use crate::method::Scheme;
 use std::path::Path;
 use toml::{Table, Value};
 
+/// A preset name or a case file (a name ending in `.toml` or an existing path), with `--set`
+/// overrides, resolved and validated. An error found in a file after parsing names its line.
+pub fn load_spec(spec: &str, sets: &[String]) -> Result<Case, CaseError> {
+    let path = Path::new(spec);
+    let is_file = spec.ends_with(".toml") || path.exists();
+    let (mut table, source) = if is_file {
+        (load_file(path)?, spec.to_string())
+    } else {
+        (load_preset(spec)?, format!("preset {spec}"))
+    };
+    for s in sets {
+        apply_set(&mut table, s)?;
+    }
+    match resolve(table, &source) {
+        Err(CaseError::Invalid { file, key, message }) if is_file => {
+            let text = std::fs::read_to_string(path).unwrap_or_default();
+            match super::key_line(&text, &key) {
+                Some(line) => Err(CaseError::InvalidAt {
+                    file,
+                    line,
+                    key,
+                    message,
+                }),
+                None => Err(CaseError::Invalid { file, key, message }),
+            }
+        }
+        other => other,
+    }
+}
+
 /// Read and parse a case file; returns its table (for overrides) after a first full parse that
 /// reports unknown keys and wrong types with their line.
 pub fn load_file(path: &Path) -> Result<Table, CaseError> {

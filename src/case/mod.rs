@@ -2,6 +2,7 @@
 //! the particle builder.
 
 mod builder;
+mod key_line;
 mod load;
 pub mod presets;
 mod schema;
@@ -10,7 +11,8 @@ mod validate;
 #[cfg(test)]
 pub(crate) use builder::for_each_point;
 pub use builder::{Built, build};
-pub use load::{apply_set, load_file, load_preset, resolve};
+pub use key_line::key_line;
+pub use load::{apply_set, load_file, load_preset, load_spec, resolve};
 pub use presets::{PRESETS, preset};
 pub use schema::*;
 pub use validate::validate;

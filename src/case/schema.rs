@@ -162,6 +162,10 @@ pub struct OutputParams {
     /// Times (s) of the particle plots `plots/snapshot_<t>.png` (particles coloured by
     /// pressure); the time step lands on them exactly. They are marked on `plots/force.png`.
     pub snapshot_times: Vec<f64>,
+    /// A checkpoint every this many steps (0: none by step count).
+    pub checkpoint_steps: usize,
+    /// A checkpoint every this many seconds of wall time (0: none by wall time).
+    pub checkpoint_wall_s: f64,
 }
 
 impl Default for OutputParams {
@@ -170,6 +174,8 @@ impl Default for OutputParams {
             interval: 0.05,
             probe_interval: 0.005,
             snapshot_times: vec![],
+            checkpoint_steps: 0,
+            checkpoint_wall_s: 600.0,
         }
     }
 }

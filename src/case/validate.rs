@@ -4,6 +4,9 @@ use super::schema::{Case, Motion};
 use crate::bodies::MotionLaw;
 use crate::error::CaseError;
 
+/// Most lattice points (tank with its walls, in l0) a case may have: 5e7 (about 20 GB).
+pub const MAX_LATTICE: f64 = 5e7;
+
 /// Check a parsed case; `source` names the file or preset in messages.
 pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
     let fail = |key: &str, message: String| {
@@ -325,6 +328,24 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
         );
     }
     positive("output.probe_interval", case.output.probe_interval)?;
+    if !(case.output.checkpoint_wall_s >= 0.0 && case.output.checkpoint_wall_s.is_finite()) {
+        return fail(
+            "output.checkpoint_wall_s",
+            "expected a number of seconds >= 0 (0: no checkpoints by wall time)".into(),
+        );
+    }
+    // the lattice of the tank with its walls: refuse what no machine could hold
+    let layers = 2.0 * case.wall_layers() as f64;
+    let cells: f64 = (0..d).map(|k| size[k] / case.l0 + layers).product();
+    if !(cells <= MAX_LATTICE) {
+        return fail(
+            "l0",
+            format!(
+                "l0 = {} m makes a lattice of {cells:.3e} points over the tank; at most {MAX_LATTICE:.0e} are allowed (increase l0)",
+                case.l0
+            ),
+        );
+    }
     for (n, pr) in case.probes.pressure.iter().enumerate() {
         let key = format!("probes.pressure.{n}.position");
         if pr.position.len() != d {

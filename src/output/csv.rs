@@ -2,33 +2,62 @@
 //! `time_s,<columns>`, then one row per sample (read them with e.g.
 //! `pandas.read_csv(f, comment="#")` or `numpy.genfromtxt(f, delimiter=",", names=True,
 //! comments="#", skip_header=<comment lines>)`).
+//!
+//! A file is always written whole, atomically ([`super::atomic`]): the run keeps every probe's
+//! rows in memory and rewrites the file at each output time, checkpoint and at the end, so a
+//! killed run leaves the rows up to the last output time, never a truncated line.
 
-use std::io::{BufWriter, Write};
+use super::atomic;
+use std::io::Write;
 use std::path::Path;
 
-pub struct CsvWriter {
-    w: BufWriter<std::fs::File>,
-}
-
-impl CsvWriter {
-    pub fn create(path: &Path, comment: &[String], columns: &[String]) -> std::io::Result<Self> {
-        let mut w = BufWriter::new(std::fs::File::create(path)?);
+/// Write a probe's whole series to `path` (atomically).
+pub fn write_csv(
+    path: &Path,
+    comment: &[String],
+    columns: &[String],
+    rows: &[(f64, Vec<f64>)],
+) -> std::io::Result<()> {
+    atomic::write_with(path, false, |w| {
         for line in comment {
             writeln!(w, "# {line}")?;
         }
         writeln!(w, "time_s,{}", columns.join(","))?;
-        Ok(Self { w })
-    }
-
-    pub fn row(&mut self, t: f64, values: &[f64]) -> std::io::Result<()> {
-        write!(self.w, "{t:.6}")?;
-        for v in values {
-            write!(self.w, ",{v:.9e}")?;
+        for (t, values) in rows {
+            write!(w, "{t:.6}")?;
+            for v in values {
+                write!(w, ",{v:.9e}")?;
+            }
+            writeln!(w)?;
         }
-        writeln!(self.w)
-    }
+        Ok(())
+    })
+}
 
-    pub fn flush(&mut self) -> std::io::Result<()> {
-        self.w.flush()
+/// Read a CSV written by [`write_csv`]: the column names after `time_s` and the rows.
+pub fn read_csv(path: &Path) -> std::io::Result<(Vec<String>, Vec<(f64, Vec<f64>)>)> {
+    let text = std::fs::read_to_string(path)?;
+    let bad = |m: String| std::io::Error::new(std::io::ErrorKind::InvalidData, m);
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header = lines
+        .next()
+        .ok_or_else(|| bad(format!("{}: no header line", path.display())))?;
+    let columns: Vec<String> = header.split(',').skip(1).map(str::to_string).collect();
+    let mut rows = vec![];
+    for (k, line) in lines.enumerate() {
+        let values: Result<Vec<f64>, _> =
+            line.split(',').map(|v| v.trim().parse::<f64>()).collect();
+        let values = values.map_err(|e| bad(format!("{}: row {}: {e}", path.display(), k + 1)))?;
+        if values.len() != columns.len() + 1 {
+            return Err(bad(format!(
+                "{}: row {} has {} values, expected {}",
+                path.display(),
+                k + 1,
+                values.len(),
+                columns.len() + 1
+            )));
+        }
+        rows.push((values[0], values[1..].to_vec()));
     }
+    Ok((columns, rows))
 }

@@ -1,10 +1,12 @@
-//! Run-folder output (interface.md): VTU/PVD snapshots, probe CSV files, the summary, plots.
+//! Run-folder output (interface.md): VTU/PVD snapshots, probe CSV files, the summary, plots,
+//! every file written atomically.
 
+pub mod atomic;
 mod csv;
 pub mod plot;
 pub mod summary;
 mod vtu;
 
-pub use csv::CsvWriter;
-pub use summary::{Summary, write_summary};
+pub use csv::{read_csv, write_csv};
+pub use summary::{Failure, Summary, write_summary};
 pub use vtu::{SnapshotSeries, write_vtu};

@@ -35,14 +35,37 @@ pub struct Panel {
     pub others: Vec<Curve>,
     /// Times marked by dashed vertical lines (with their value as a label).
     pub markers: Vec<f64>,
+    /// Label of the horizontal axis ("time (s)" when empty).
+    pub x_label: String,
+    /// Draw `measured` as points (a few values: a convergence study) instead of a line.
+    pub measured_points: bool,
 }
 
-/// Stacked panels sharing the time axis, written to `path` as PNG.
+/// Stacked panels sharing the time axis, written to `path` as PNG (atomically).
 pub fn time_series(path: &Path, panels: &[Panel]) -> Result<(), String> {
-    register();
     if panels.is_empty() {
         return Ok(());
     }
+    super::atomic::write_via(path, |tmp| draw_time_series(tmp, panels)).map_err(|e: PlotError| e.0)
+}
+
+/// A plot failure, worded.
+struct PlotError(String);
+
+impl From<std::io::Error> for PlotError {
+    fn from(e: std::io::Error) -> Self {
+        PlotError(e.to_string())
+    }
+}
+
+impl From<String> for PlotError {
+    fn from(e: String) -> Self {
+        PlotError(e)
+    }
+}
+
+fn draw_time_series(path: &Path, panels: &[Panel]) -> Result<(), PlotError> {
+    register();
     let height = 320 * panels.len() as u32;
     let root = BitMapBackend::new(path, (1000, height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
@@ -71,7 +94,11 @@ pub fn time_series(path: &Path, panels: &[Panel]) -> Result<(), String> {
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
-            .x_desc("time (s)")
+            .x_desc(if panel.x_label.is_empty() {
+                "time (s)"
+            } else {
+                panel.x_label.as_str()
+            })
             .y_desc(&panel.y_label)
             .label_style(("sans-serif", 14))
             .draw()
@@ -121,6 +148,17 @@ pub fn time_series(path: &Path, panels: &[Panel]) -> Result<(), String> {
                 .map_err(|e| e.to_string())?;
         }
         let blue = RGBColor(20, 90, 200);
+        if panel.measured_points {
+            chart
+                .draw_series(
+                    panel
+                        .measured
+                        .iter()
+                        .filter(|p| p.1.is_finite())
+                        .map(|&p| Circle::new(p, 5, blue.filled())),
+                )
+                .map_err(|e| e.to_string())?;
+        }
         chart
             .draw_series(LineSeries::new(
                 panel.measured.iter().copied().filter(|p| p.1.is_finite()),
@@ -144,7 +182,7 @@ pub fn time_series(path: &Path, panels: &[Panel]) -> Result<(), String> {
             .draw()
             .map_err(|e| e.to_string())?;
     }
-    root.present().map_err(|e| e.to_string())
+    Ok(root.present().map_err(|e| e.to_string())?)
 }
 
 /// What a particle snapshot shows: the x-z window (m), the particles (x, z, pressure, kind:
@@ -169,12 +207,16 @@ fn jet(s: f64) -> RGBColor {
 }
 
 /// Particles coloured by pressure (fluid: 0 blue to the 99.5th percentile red; solids grey),
-/// written to `path` as PNG, the window drawn to scale.
+/// written to `path` as PNG (atomically), the window drawn to scale.
 pub fn particle_snapshot(path: &Path, snap: &Snapshot) -> Result<(), String> {
+    super::atomic::write_via(path, |tmp| draw_snapshot(tmp, snap)).map_err(|e: PlotError| e.0)
+}
+
+fn draw_snapshot(path: &Path, snap: &Snapshot) -> Result<(), PlotError> {
     register();
     let (w, h) = (snap.x.1 - snap.x.0, snap.z.1 - snap.z.0);
     if !(w > 0.0 && h > 0.0) {
-        return Err("empty snapshot window".into());
+        return Err(PlotError("empty snapshot window".into()));
     }
     let width = 1600u32;
     let plot_h = ((width - 90) as f64 * h / w).round().clamp(80.0, 1600.0) as u32;
@@ -235,5 +277,5 @@ pub fn particle_snapshot(path: &Path, snap: &Snapshot) -> Result<(), String> {
             }),
         )
         .map_err(|e| e.to_string())?;
-    root.present().map_err(|e| e.to_string())
+    Ok(root.present().map_err(|e| e.to_string())?)
 }

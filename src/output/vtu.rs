@@ -1,5 +1,6 @@
 //! Binary VTU snapshots (raw appended data) and the PVD collection that indexes them.
 
+use super::atomic;
 use crate::dim::to_3d;
 use crate::particles::Particles;
 use std::io::{BufWriter, Write};
@@ -48,8 +49,15 @@ impl Array<'_> {
     }
 }
 
-/// Write one snapshot of all particles (2D positions are written as (x, 0, z)).
+/// Write one snapshot of all particles (2D positions are written as (x, 0, z)), atomically.
 pub fn write_vtu<const D: usize>(path: &Path, p: &Particles<D>) -> std::io::Result<()> {
+    atomic::write_with(path, false, |w| write_vtu_to(w, p))
+}
+
+fn write_vtu_to<const D: usize>(
+    w: &mut BufWriter<std::fs::File>,
+    p: &Particles<D>,
+) -> std::io::Result<()> {
     let n = p.len();
     let flat3 = |v: &[[f64; D]]| -> Vec<f64> { v.iter().flat_map(to_3d).collect() };
     let point_data = [
@@ -69,7 +77,6 @@ pub fn write_vtu<const D: usize>(path: &Path, p: &Particles<D>) -> std::io::Resu
         Array::I64("offsets", (1..=n as i64).collect()),
         Array::U8("types", vec![1u8; n]), // VTK_VERTEX
     ];
-    let mut w = BufWriter::new(std::fs::File::create(path)?);
     writeln!(w, "<?xml version=\"1.0\"?>")?;
     writeln!(
         w,
@@ -87,13 +94,13 @@ pub fn write_vtu<const D: usize>(path: &Path, p: &Particles<D>) -> std::io::Resu
     };
     writeln!(w, "<PointData Scalars=\"pressure\" Vectors=\"velocity\">")?;
     for a in &point_data {
-        head(a, &mut w)?;
+        head(a, w)?;
     }
     writeln!(w, "</PointData>\n<Points>")?;
-    head(&points, &mut w)?;
+    head(&points, w)?;
     writeln!(w, "</Points>\n<Cells>")?;
     for a in &cells {
-        head(a, &mut w)?;
+        head(a, w)?;
     }
     writeln!(w, "</Cells>\n</Piece>\n</UnstructuredGrid>")?;
     write!(w, "<AppendedData encoding=\"raw\">\n_")?;
@@ -102,10 +109,9 @@ pub fn write_vtu<const D: usize>(path: &Path, p: &Particles<D>) -> std::io::Resu
         .chain(std::iter::once(&points))
         .chain(cells.iter())
     {
-        a.write(&mut w)?;
+        a.write(w)?;
     }
-    writeln!(w, "\n</AppendedData>\n</VTKFile>")?;
-    w.flush()
+    writeln!(w, "\n</AppendedData>\n</VTKFile>")
 }
 
 /// The snapshots of a run: `particles/particles_NNNNN.vtu` indexed by `particles.pvd`.
@@ -124,11 +130,32 @@ impl SnapshotSeries {
         })
     }
 
+    /// A series that already holds `entries` (time, file relative to the run folder), as a
+    /// restarted run continues it; rewrites the PVD index.
+    pub fn resume(run_dir: &Path, entries: Vec<(f64, String)>) -> std::io::Result<Self> {
+        let s = Self {
+            dir: run_dir.to_path_buf(),
+            entries,
+        };
+        std::fs::create_dir_all(run_dir.join("particles"))?;
+        s.write_index()?;
+        Ok(s)
+    }
+
+    /// The snapshots written so far: (time, file relative to the run folder).
+    pub fn entries(&self) -> &[(f64, String)] {
+        &self.entries
+    }
+
     /// Write a snapshot at time `t` and rewrite the PVD index.
     pub fn write<const D: usize>(&mut self, t: f64, p: &Particles<D>) -> std::io::Result<()> {
         let file = format!("particles/particles_{:05}.vtu", self.entries.len());
         write_vtu(&self.dir.join(&file), p)?;
         self.entries.push((t, file));
+        self.write_index()
+    }
+
+    fn write_index(&self) -> std::io::Result<()> {
         let mut s = String::from(
             "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n<Collection>\n",
         );
@@ -138,7 +165,7 @@ impl SnapshotSeries {
             ));
         }
         s.push_str("</Collection>\n</VTKFile>\n");
-        std::fs::write(self.dir.join("particles.pvd"), s)
+        atomic::write_bytes(&self.dir.join("particles.pvd"), s.as_bytes(), false)
     }
 
     pub fn len(&self) -> usize {

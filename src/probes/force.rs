@@ -339,6 +339,17 @@ impl<const D: usize> Probe<D> for BodyForce<D> {
         }
         true
     }
+    fn state(&self) -> Vec<f64> {
+        vec![
+            self.first_contact.unwrap_or(f64::NAN),
+            self.top_wet.unwrap_or(f64::NAN),
+        ]
+    }
+    fn restore(&mut self, state: &[f64]) {
+        let at = |k: usize| state.get(k).copied().filter(|t| !t.is_nan());
+        self.first_contact = at(0);
+        self.top_wet = at(1);
+    }
     fn events(&self, rows: &[(f64, Vec<f64>)]) -> Vec<(String, f64)> {
         let Some(prefix) = &self.events else {
             return vec![];

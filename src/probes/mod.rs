@@ -47,4 +47,10 @@ pub trait Probe<const D: usize>: Send {
     fn events(&self, _rows: &[(f64, Vec<f64>)]) -> Vec<(String, f64)> {
         vec![]
     }
+    /// What the probe remembers between samples (beyond scratch buffers), for a checkpoint.
+    fn state(&self) -> Vec<f64> {
+        vec![]
+    }
+    /// Put back what [`Probe::state`] returned.
+    fn restore(&mut self, _state: &[f64]) {}
 }

@@ -95,3 +95,65 @@ pub fn gauge_records<const D: usize>(
         }
     }
 }
+
+/// Every file under `dir` (relative paths, sorted), the checkpoints left out.
+pub fn run_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    fn walk(root: &std::path::Path, d: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+        for e in std::fs::read_dir(d).unwrap().flatten() {
+            let p = e.path();
+            let rel = p.strip_prefix(root).unwrap().to_path_buf();
+            if rel.starts_with("checkpoints") {
+                continue;
+            }
+            if p.is_dir() {
+                walk(root, &p, out);
+            } else {
+                out.push(rel);
+            }
+        }
+    }
+    let mut out = vec![];
+    walk(dir, dir, &mut out);
+    out.sort();
+    out
+}
+
+/// Two run folders hold the same files with the same bytes; `summary.json` is compared
+/// without its wall time, checkpoint and the keys named in `skip`.
+pub fn compare_runs(a: &std::path::Path, b: &std::path::Path, skip: &[&str]) {
+    let (fa, fb) = (run_files(a), run_files(b));
+    assert_eq!(fa, fb, "the same files");
+    for f in &fa {
+        let (x, y) = (
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+        );
+        if f.as_os_str() == "summary.json" {
+            let strip = |v: &[u8]| {
+                let mut j: serde_json::Value = serde_json::from_slice(v).unwrap();
+                let o = j.as_object_mut().unwrap();
+                for k in ["wall_time_s", "checkpoint"].iter().chain(skip) {
+                    o.remove(*k);
+                }
+                j
+            };
+            assert_eq!(strip(&x), strip(&y), "summary.json");
+        } else {
+            assert!(x == y, "{} differs", f.display());
+        }
+    }
+}
+
+/// Copy a folder tree.
+pub fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap().flatten() {
+        let p = e.path();
+        let q = to.join(e.file_name());
+        if p.is_dir() {
+            copy_dir(&p, &q);
+        } else {
+            std::fs::copy(&p, &q).unwrap();
+        }
+    }
+}
