@@ -20,6 +20,7 @@ pub mod bench;
 pub mod bodies;
 pub mod case;
 pub mod checkpoint;
+pub mod convergence;
 pub mod dim;
 pub mod error;
 pub mod guard;
@@ -35,6 +36,7 @@ pub mod probes;
 pub mod rows;
 pub mod run;
 pub mod step;
+pub mod validate;
 pub mod waves;
 
 pub use error::{CaseError, RunError};

@@ -1,9 +1,11 @@
-//! `mps`: the command line (interface.md): run a case, list and show presets.
+//! `mps`: the command line (interface.md): run (and restart) a case, list and show presets,
+//! validate, convergence studies, benchmarks.
 
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use mps::case::{self, PRESETS};
 use mps::run::{Progress, RunOptions, run_case};
+use mps::validate::Level;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -56,6 +58,42 @@ enum Command {
         /// Thread counts, comma separated.
         #[arg(long, value_delimiter = ',', default_value = "1,2")]
         threads: Vec<usize>,
+    },
+    /// Run the validation cases and write a report (report.md, report.html, plots); the exit
+    /// code is non-zero when a check fails.
+    Validate {
+        /// Coarse resolutions and short runs (the default; about 15 minutes on 2 cores).
+        #[arg(long, conflicts_with = "full")]
+        quick: bool,
+        /// The paper's resolutions and the 3D case (hours).
+        #[arg(long)]
+        full: bool,
+        /// Report folder (default: validation-<quick|full>-<timestamp>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Only these validation cases (comma separated names, as in the report).
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Run a case at several particle spacings; tabulate and plot its key figures against l0
+    /// with the observed order of convergence.
+    Convergence {
+        /// A preset name or a case file.
+        case: String,
+        /// Spacings (m), comma separated.
+        #[arg(long, value_delimiter = ',', required = true)]
+        l0: Vec<f64>,
+        /// Study folder (default: convergence-<case>-<timestamp>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// List the built-in cases.
     Presets,
@@ -121,6 +159,118 @@ fn main() -> ExitCode {
         .init();
     let cli = Cli::parse();
     match cli.command {
+        Command::Validate {
+            quick: _,
+            full,
+            out,
+            only,
+            threads,
+        } => {
+            let level = if full { Level::Full } else { Level::Quick };
+            let out = out.unwrap_or_else(|| {
+                PathBuf::from(format!("validation-{}-{}", level.name(), timestamp()))
+            });
+            let mut cases = mps::validate::cases(level);
+            let names: Vec<String> = cases.iter().map(|c| c.name()).collect();
+            if let Some(bad) = only.iter().find(|o| !names.contains(o)) {
+                eprintln!(
+                    "error: --only {bad}: no such validation case (the cases: {})",
+                    names.join(", ")
+                );
+                return ExitCode::from(2);
+            }
+            if !only.is_empty() {
+                cases.retain(|c| only.contains(&c.name()));
+            }
+            let threads = threads
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            match mps::validate::validate(&cases, level, &out, threads, |m| tracing::info!("{m}")) {
+                Ok(r) => {
+                    let total = r.checks().count();
+                    println!(
+                        "validation --{}: {} of {total} checks pass, {:.0} s wall; report in {}",
+                        level.name(),
+                        total - r.failed(),
+                        r.wall_s,
+                        out.join("report.md").display()
+                    );
+                    for c in r.checks().filter(|c| !c.pass) {
+                        println!(
+                            "FAIL {}: {}: {} ({})",
+                            c.case, c.name, c.measured, c.tolerance
+                        );
+                    }
+                    if r.passed() {
+                        ExitCode::SUCCESS
+                    } else {
+                        ExitCode::FAILURE
+                    }
+                }
+                Err(e) => {
+                    eprintln!("error: writing the report in {}: {e}", out.display());
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        Command::Convergence {
+            case,
+            l0,
+            out,
+            set,
+            threads,
+        } => {
+            if l0.iter().any(|h| !(h.is_finite() && *h > 0.0)) {
+                eprintln!("error: --l0: expected positive spacings, e.g. --l0 0.008,0.004,0.002");
+                return ExitCode::from(2);
+            }
+            if let Err(e) = load(&case, &set) {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+            let out = out.unwrap_or_else(|| {
+                PathBuf::from(format!(
+                    "convergence-{}-{}",
+                    case.trim_end_matches(".toml").replace('/', "_"),
+                    timestamp()
+                ))
+            });
+            let threads = threads
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            match mps::convergence::convergence(&case, &set, &l0, &out, threads, |m| {
+                tracing::info!("{m}")
+            }) {
+                Ok(s) => {
+                    println!(
+                        "convergence of {} over l0 = {:?}: {} figures; table in {}",
+                        s.case,
+                        s.l0,
+                        s.figures.len(),
+                        out.join("convergence.md").display()
+                    );
+                    for f in &s.figures {
+                        println!(
+                            "{:<40} {}  order {}",
+                            f.name,
+                            f.values
+                                .iter()
+                                .map(|v| format!("{v:>12.6}"))
+                                .collect::<Vec<_>>()
+                                .join(" "),
+                            f.order.map_or("-".into(), |p| format!("{p:.2}"))
+                        );
+                    }
+                    if s.status.iter().all(|st| st == "completed") {
+                        ExitCode::SUCCESS
+                    } else {
+                        ExitCode::FAILURE
+                    }
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
         Command::Presets => {
             for (name, desc) in PRESETS {
                 println!("{name:<22} {desc}");

@@ -148,6 +148,11 @@ fn draw_time_series(path: &Path, panels: &[Panel]) -> Result<(), PlotError> {
                 .map_err(|e| e.to_string())?;
         }
         let blue = RGBColor(20, 90, 200);
+        let label = if panel.measured_label.is_empty() {
+            "mps"
+        } else {
+            panel.measured_label.as_str()
+        };
         if panel.measured_points {
             chart
                 .draw_series(
@@ -155,24 +160,23 @@ fn draw_time_series(path: &Path, panels: &[Panel]) -> Result<(), PlotError> {
                         .measured
                         .iter()
                         .filter(|p| p.1.is_finite())
-                        .map(|&p| Circle::new(p, 5, blue.filled())),
+                        .map(|&p| Circle::new(p, 3, blue.filled())),
                 )
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| e.to_string())?
+                .label(label)
+                .legend(move |(x, y)| Circle::new((x + 10, y), 3, blue.filled()));
+        } else {
+            chart
+                .draw_series(LineSeries::new(
+                    panel.measured.iter().copied().filter(|p| p.1.is_finite()),
+                    blue.stroke_width(2),
+                ))
+                .map_err(|e| e.to_string())?
+                .label(label)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2))
+                });
         }
-        chart
-            .draw_series(LineSeries::new(
-                panel.measured.iter().copied().filter(|p| p.1.is_finite()),
-                blue.stroke_width(2),
-            ))
-            .map_err(|e| e.to_string())?
-            .label(if panel.measured_label.is_empty() {
-                "mps"
-            } else {
-                panel.measured_label.as_str()
-            })
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2))
-            });
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::UpperLeft)

@@ -1,0 +1,171 @@
+//! Case 2, the dam break against Martin & Moyce (1952) (the measurements of
+//! `tests/dam_break.rs`): the surge front Z = x / a against T = t sqrt(2 g / a), sampled after
+//! every step, interpolated at the 15 tabulated times; the mean and the extreme relative errors.
+//! Issue 2's targets (mean 5 %, at most 8 % late and 15 % early) are not met today (the front
+//! runs ~14 % ahead, README "Validation status"), so the pass criteria are the test's
+//! regression bounds (mean 16 %, every point 24 %) and the report shows both.
+
+use super::{Check, Level, Plots, Runner, ValidationCase, observe_any};
+use crate::case::{Case, presets};
+use crate::output::plot::Panel;
+use crate::particles::Kind;
+use crate::pipeline::Simulation;
+use crate::probes::front_and_column;
+use crate::run::Observer;
+use std::any::Any;
+use std::path::Path;
+
+/// Martin & Moyce (1952), n^2 = 2, surge front: T = t sqrt(2 g / a), Z = x_front / a.
+/// Source: Phil. Trans. R. Soc. A 244:312-324, tabulated values for a = 2.25 in (project
+/// reference table martin-moyce-1952.csv).
+pub const MARTIN_MOYCE_FRONT: [(f64, f64); 15] = [
+    (0.41, 1.11),
+    (0.84, 1.22),
+    (1.19, 1.44),
+    (1.43, 1.67),
+    (1.63, 1.89),
+    (1.83, 2.11),
+    (1.98, 2.33),
+    (2.20, 2.56),
+    (2.32, 2.78),
+    (2.51, 3.00),
+    (2.65, 3.22),
+    (2.83, 3.44),
+    (2.98, 3.67),
+    (3.11, 3.89),
+    (3.33, 4.11),
+];
+
+/// Column width a of the validation run (m).
+pub const COLUMN: f64 = 0.146;
+
+/// Linear interpolation of a (T, Z) history at T = t (clamped to its ends).
+pub fn interp(hist: &[(f64, f64)], t: f64) -> f64 {
+    if hist.len() < 2 {
+        return f64::NAN;
+    }
+    let k = hist
+        .partition_point(|&(tt, _)| tt < t)
+        .clamp(1, hist.len() - 1);
+    let ((t0, z0), (t1, z1)) = (hist[k - 1], hist[k]);
+    z0 + (z1 - z0) * (t - t0) / (t1 - t0)
+}
+
+/// Relative front errors (Z / Z_MM - 1) at the Martin & Moyce times.
+pub fn front_errors(hist: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    MARTIN_MOYCE_FRONT
+        .iter()
+        .map(|&(t, z)| (t, (interp(hist, t) - z) / z))
+        .collect()
+}
+
+#[derive(Debug, Default)]
+struct Watch {
+    a: f64,
+    hist: Vec<(f64, f64)>,
+    fluid: (usize, usize),
+    buf: Vec<f64>,
+}
+
+impl Watch {
+    fn see<const D: usize>(&mut self, sim: &Simulation<D>) {
+        let scale = (2.0 * 9.81 / self.a).sqrt();
+        let (f, _) = front_and_column(&sim.particles, sim.l0, &mut self.buf);
+        self.hist.push((sim.time * scale, f / self.a));
+        let n = sim.particles.count(Kind::Fluid);
+        if self.hist.len() == 1 {
+            self.fluid.0 = n;
+        }
+        self.fluid.1 = n;
+    }
+}
+
+impl Observer for Watch {
+    fn observe(&mut self, sim: &dyn Any) {
+        observe_any!(self, sim);
+    }
+}
+
+/// The validation case: a = 0.146 m, l0 = a / 20 (quick) or a / 40 (full, the preset's), to
+/// T = 3.4.
+pub struct DamBreak;
+
+impl ValidationCase for DamBreak {
+    fn name(&self) -> String {
+        "dam-break".into()
+    }
+
+    fn case(&self, level: Level) -> Case {
+        let per = if level == Level::Quick { 20.0 } else { 40.0 };
+        let mut c = presets::dam_break(COLUMN, COLUMN / per);
+        c.end_time = 3.4 / (2.0 * 9.81 / COLUMN).sqrt();
+        c
+    }
+
+    fn measure(&self, case: &Case, _run_dir: &Path, run: &mut Runner<'_>) -> (Vec<Check>, Plots) {
+        let name = self.name();
+        let mut w = Watch {
+            a: COLUMN,
+            ..Default::default()
+        };
+        let _ = case;
+        if let Err(e) = run(&mut w) {
+            return (vec![Check::missing(&name, "run", e)], vec![]);
+        }
+        let err = front_errors(&w.hist);
+        let mean = err.iter().map(|e| e.1.abs()).sum::<f64>() / err.len() as f64;
+        let lead = err.iter().map(|e| e.1).fold(f64::MIN, f64::max);
+        let lag = err.iter().map(|e| -e.1).fold(f64::MIN, f64::max).max(0.0);
+        let worst = err.iter().map(|e| e.1.abs()).fold(0.0, f64::max);
+        let pct = |v: f64| format!("{:.1} %", 100.0 * v);
+        let checks = vec![
+            Check::regression(
+                &name,
+                "front Z(T): mean absolute error at the 15 tabulated times",
+                mean,
+                pct(mean),
+                "Martin & Moyce 1952".into(),
+                "below 16 %".into(),
+                mean < 0.16,
+                "below 5 %".into(),
+                mean < 0.05,
+            ),
+            Check::regression(
+                &name,
+                "front Z(T): largest lead (ahead of the experiment)",
+                lead,
+                format!("{:+.1} %", 100.0 * lead),
+                "Martin & Moyce 1952".into(),
+                "every point within 24 %".into(),
+                worst < 0.24,
+                "at most 15 % early".into(),
+                lead <= 0.15,
+            ),
+            Check::regression(
+                &name,
+                "front Z(T): largest lag (behind the experiment)",
+                lag,
+                format!("{:.1} %", 100.0 * lag),
+                "Martin & Moyce 1952".into(),
+                "every point within 24 %".into(),
+                worst < 0.24,
+                "at most 8 % late".into(),
+                lag <= 0.08,
+            ),
+            Check::particles_conserved(&name, w.fluid.0, w.fluid.1),
+        ];
+        let plots = vec![(
+            "front".into(),
+            vec![Panel {
+                title: format!("{name}: surge front, a = {COLUMN} m, l0 = {} m", case.l0),
+                y_label: "Z = x / a".into(),
+                x_label: "T = t sqrt(2 g / a)".into(),
+                measured: w.hist,
+                theory: MARTIN_MOYCE_FRONT.to_vec(),
+                theory_label: "Martin & Moyce 1952".into(),
+                ..Default::default()
+            }],
+        )];
+        (checks, plots)
+    }
+}

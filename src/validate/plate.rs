@@ -1,0 +1,207 @@
+//! Case 4, the solitary wave on the flat plate against the paper's timeline (the measurements of
+//! `tests/solitary_plate.rs`): the force probe of the plate (`probes/force_plate.csv`, the
+//! filtered columns) and the summary's events. First contact within 0.05 s of the paper's
+//! t0 = 1.575 s, Fz falling by at least 30 % of its peak within 0.1 s of the water reaching the
+//! top face, the reaction form within 15 % of the pressure integration at the peak (issue 4's
+//! targets); the force before contact below 8 % of the peak, a regression bound (the target,
+//! 1 %, is not met: 6.1 % at l0 = 4 mm); the water on the top face against the paper's
+//! t1-t2 = 1.75-1.8 s (0.06 s early at l0 = 4 mm: a regression bound of 0.1 s).
+
+use super::{Check, Level, Plots, Runner, ValidationCase, observe_any};
+use crate::case::presets::{PLATE_PAPER_TIMES, solitary_plate};
+use crate::case::{Block, Case};
+use crate::output::read_csv;
+use crate::particles::Kind;
+use crate::pipeline::Simulation;
+use crate::run::Observer;
+use std::any::Any;
+use std::path::Path;
+
+#[derive(Debug, Default)]
+struct Watch {
+    plate: Option<Block>,
+    half: f64,
+    fluid: (usize, usize),
+    seen: bool,
+    inside: usize,
+}
+
+impl Watch {
+    fn see<const D: usize>(&mut self, sim: &Simulation<D>) {
+        let p = &sim.particles;
+        let n = p.count(Kind::Fluid);
+        if !self.seen {
+            self.fluid.0 = n;
+            self.seen = true;
+        }
+        self.fluid.1 = n;
+        if let Some(b) = &self.plate {
+            self.inside = (0..p.len())
+                .filter(|&i| {
+                    p.kind[i] == Kind::Fluid
+                        && (0..D).all(|k| {
+                            p.pos[i][k] > b.min[k] + self.half && p.pos[i][k] < b.max[k] - self.half
+                        })
+                })
+                .count();
+        }
+    }
+}
+
+impl Observer for Watch {
+    fn observe(&mut self, sim: &dyn Any) {
+        observe_any!(self, sim);
+    }
+}
+
+/// The validation case: l0 = 4 mm in a 2.0 m tank to 1.8 s (quick, the test's), or the preset
+/// at the paper's l0 = 2 mm (full).
+pub struct Plate;
+
+impl ValidationCase for Plate {
+    fn name(&self) -> String {
+        "solitary-plate-2d".into()
+    }
+
+    fn case(&self, level: Level) -> Case {
+        match level {
+            Level::Quick => {
+                let mut c = solitary_plate(2, 0.004);
+                let length = 2.0;
+                c.tank.length = length;
+                c.water[0].max[0] = length;
+                c.end_time = 1.8;
+                c.output.snapshot_times.retain(|&t| t <= 1.8);
+                c
+            }
+            Level::Full => solitary_plate(2, 0.002),
+        }
+    }
+
+    fn measure(&self, case: &Case, run_dir: &Path, run: &mut Runner<'_>) -> (Vec<Check>, Plots) {
+        let name = self.name();
+        let mut w = Watch {
+            plate: case.solid.get(1).map(|b| Block {
+                min: b.min.clone(),
+                max: b.max.clone(),
+            }),
+            half: 0.5 * case.l0,
+            ..Default::default()
+        };
+        let summary = match run(&mut w) {
+            Ok(s) => s,
+            Err(e) => return (vec![Check::missing(&name, "run", e)], vec![]),
+        };
+        let ev = |k: &str| summary.events.get(k).copied();
+        let rows = match read_csv(&run_dir.join("probes").join("force_plate.csv")) {
+            Ok((_, rows)) => rows,
+            Err(e) => return (vec![Check::missing(&name, "force", e.to_string())], vec![]),
+        };
+        let mut checks = vec![];
+        let t0 = PLATE_PAPER_TIMES[0];
+        let (Some(contact), Some(fz_max)) = (ev("first_contact_s"), ev("fz_max_N_per_m")) else {
+            checks.push(Check::missing(
+                &name,
+                "first contact",
+                "no contact event".into(),
+            ));
+            return (checks, vec![]);
+        };
+        checks.push(Check::at_target(
+            &name,
+            "first contact",
+            contact,
+            format!("{contact:.3} s ({:+.3} s)", contact - t0),
+            format!("paper t0 = {t0} s"),
+            "within 0.05 s".into(),
+            (contact - t0).abs() < 0.05,
+        ));
+        // filtered columns: fx 2, fz 3
+        let before = rows
+            .iter()
+            .filter(|r| r.0 < contact)
+            .map(|r| r.1[3].abs().max(r.1[2].abs()))
+            .fold(0.0, f64::max);
+        let frac = before / fz_max;
+        checks.push(Check::regression(
+            &name,
+            "|F| before contact / Fz peak",
+            frac,
+            format!("{:.1} % ({before:.2} of {fz_max:.2} N/m)", 100.0 * frac),
+            "0 (dry plate)".into(),
+            "below 8 %".into(),
+            frac < 0.08,
+            "below 1 %".into(),
+            frac < 0.01,
+        ));
+        match ev("top_wet_s") {
+            Some(tw) => {
+                let (t1, t2) = (PLATE_PAPER_TIMES[1], PLATE_PAPER_TIMES[2]);
+                let off = if tw < t1 {
+                    tw - t1
+                } else if tw > t2 {
+                    tw - t2
+                } else {
+                    0.0
+                };
+                checks.push(Check::regression(
+                    &name,
+                    "water on the top face (top_wet)",
+                    tw,
+                    format!("{tw:.3} s ({off:+.3} s from the window)"),
+                    format!("paper t1-t2 = {t1}-{t2} s"),
+                    "within 0.1 s of the window".into(),
+                    off.abs() <= 0.1,
+                    "within the window".into(),
+                    off == 0.0,
+                ));
+                let mut drop = 0.0f64;
+                let mut high = f64::MIN;
+                for v in rows
+                    .iter()
+                    .filter(|r| r.0 >= tw && r.0 <= tw + 0.1)
+                    .map(|r| r.1[3])
+                {
+                    high = high.max(v);
+                    drop = drop.max(high - v);
+                }
+                checks.push(Check::at_target(
+                    &name,
+                    "fall of Fz within 0.1 s of top_wet / Fz peak",
+                    drop / fz_max,
+                    format!("{:.0} %", 100.0 * drop / fz_max),
+                    "the paper: Fz falls as water loads the top".into(),
+                    "at least 30 %".into(),
+                    drop >= 0.3 * fz_max,
+                ));
+            }
+            None => checks.push(Check::missing(
+                &name,
+                "water on the top face (top_wet)",
+                "the water never reached the top face".into(),
+            )),
+        }
+        if let Some(r) = ev("fz_reaction_at_fz_max_N_per_m") {
+            checks.push(Check::relative(
+                &name,
+                "reaction form / pressure integration at the Fz peak",
+                r / fz_max,
+                1.0,
+                "",
+                0.15,
+                0.15,
+            ));
+        }
+        checks.push(Check::at_target(
+            &name,
+            "fluid particles inside the plate at the end",
+            w.inside as f64,
+            w.inside.to_string(),
+            "0".into(),
+            "none".into(),
+            w.inside == 0,
+        ));
+        checks.push(Check::particles_conserved(&name, w.fluid.0, w.fluid.1));
+        (checks, vec![])
+    }
+}
