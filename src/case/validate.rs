@@ -337,7 +337,7 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
     // the lattice of the tank with its walls: refuse what no machine could hold
     let layers = 2.0 * case.wall_layers() as f64;
     let cells: f64 = (0..d).map(|k| size[k] / case.l0 + layers).product();
-    if !(cells <= MAX_LATTICE) {
+    if cells.is_nan() || cells > MAX_LATTICE {
         return fail(
             "l0",
             format!(

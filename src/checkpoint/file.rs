@@ -74,7 +74,7 @@ pub fn list(run_dir: &Path) -> Vec<PathBuf> {
             Some((step, e.path()))
         })
         .collect();
-    files.sort_by(|a, b| b.0.cmp(&a.0));
+    files.sort_by_key(|f| std::cmp::Reverse(f.0));
     files.into_iter().map(|f| f.1).collect()
 }
 

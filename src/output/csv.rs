@@ -34,8 +34,11 @@ pub fn write_csv(
     })
 }
 
+/// A probe's rows: (time, values).
+pub type Rows = Vec<(f64, Vec<f64>)>;
+
 /// Read a CSV written by [`write_csv`]: the column names after `time_s` and the rows.
-pub fn read_csv(path: &Path) -> std::io::Result<(Vec<String>, Vec<(f64, Vec<f64>)>)> {
+pub fn read_csv(path: &Path) -> std::io::Result<(Vec<String>, Rows)> {
     let text = std::fs::read_to_string(path)?;
     let bad = |m: String| std::io::Error::new(std::io::ErrorKind::InvalidData, m);
     let mut lines = text.lines().filter(|l| !l.starts_with('#'));
