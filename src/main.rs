@@ -95,6 +95,15 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Continue a stopped run from its newest intact checkpoint (the same as
+    /// `mps run --restart DIR`).
+    Restart {
+        /// The run folder.
+        dir: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// List the built-in cases.
     Presets,
     /// Print a preset as a complete case file (all defaults written out).
@@ -329,106 +338,118 @@ fn main() -> ExitCode {
             set,
             threads,
             force,
-        } => {
-            let spec = match (&case, &restart) {
-                (Some(c), _) => c.clone(),
-                (None, Some(dir)) => dir.join("case.toml").display().to_string(),
-                (None, None) => unreachable!("clap requires a case or --restart"),
-            };
-            if let Some(dir) = &restart
-                && !dir.join("case.toml").is_file()
-            {
-                eprintln!(
-                    "error: cannot restart from {}: not a run folder (no case.toml)",
-                    dir.display()
-                );
-                return ExitCode::from(2);
-            }
-            let c = match load(&spec, &set) {
-                Ok(c) => c,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
-            };
-            let out = restart.clone().or(out).unwrap_or_else(|| {
-                PathBuf::from("runs").join(format!("{}-{}", c.name, timestamp()))
-            });
-            let threads = threads
-                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-            let opts = RunOptions {
-                out_dir: out.clone(),
-                threads,
-                force,
-                restart: restart.is_some(),
-                stop: stop_on_signals(),
-            };
-            let bar = std::io::stderr().is_terminal().then(|| {
-                let b = ProgressBar::new(1000);
-                b.set_style(
-                    ProgressStyle::with_template(
-                        "{bar:40} t = {msg} [{elapsed_precise} < {eta_precise}]",
-                    )
-                    .expect("valid template"),
-                );
-                b
-            });
-            let mut last_log = Instant::now();
-            let mut on_progress = |p: &Progress| {
-                let sps = p.steps as f64 / p.wall_s.max(1e-9);
-                let msg = format!(
-                    "{:.4} / {} s, step {}, {:.0} steps/s, |V|max {:.3} m/s, PPE iter {:.0}",
-                    p.time, p.end_time, p.steps, sps, p.max_speed, p.ppe_iterations
-                );
-                if let Some(b) = &bar {
-                    b.set_position((1000.0 * p.time / p.end_time) as u64);
-                    b.set_message(msg);
-                } else if last_log.elapsed().as_secs_f64() > 5.0 || p.time >= p.end_time {
-                    tracing::info!("{msg}");
-                    last_log = Instant::now();
-                }
-            };
-            tracing::info!(
-                "running {} ({}D, l0 = {} m) into {}",
-                c.name,
-                c.dim,
-                c.l0,
+        } => run_command(case, out, restart, set, threads, force),
+        Command::Restart { dir, threads } => {
+            run_command(None, None, Some(dir), vec![], threads, false)
+        }
+    }
+}
+
+/// `mps run` (and `mps restart DIR`, the same as `mps run --restart DIR`).
+fn run_command(
+    case: Option<String>,
+    out: Option<PathBuf>,
+    restart: Option<PathBuf>,
+    set: Vec<String>,
+    threads: Option<usize>,
+    force: bool,
+) -> ExitCode {
+    let spec = match (&case, &restart) {
+        (Some(c), _) => c.clone(),
+        (None, Some(dir)) => dir.join("case.toml").display().to_string(),
+        (None, None) => unreachable!("clap requires a case or --restart"),
+    };
+    if let Some(dir) = &restart
+        && !dir.join("case.toml").is_file()
+    {
+        eprintln!(
+            "error: cannot restart from {}: not a run folder (no case.toml)",
+            dir.display()
+        );
+        return ExitCode::from(2);
+    }
+    let c = match load(&spec, &set) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let out = restart
+        .clone()
+        .or(out)
+        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-{}", c.name, timestamp())));
+    let threads =
+        threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let opts = RunOptions {
+        out_dir: out.clone(),
+        threads,
+        force,
+        restart: restart.is_some(),
+        stop: stop_on_signals(),
+    };
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = ProgressBar::new(1000);
+        b.set_style(
+            ProgressStyle::with_template("{bar:40} t = {msg} [{elapsed_precise} < {eta_precise}]")
+                .expect("valid template"),
+        );
+        b
+    });
+    let mut last_log = Instant::now();
+    let mut on_progress = |p: &Progress| {
+        let sps = p.steps as f64 / p.wall_s.max(1e-9);
+        let msg = format!(
+            "{:.4} / {} s, step {}, {:.0} steps/s, |V|max {:.3} m/s, PPE iter {:.0}",
+            p.time, p.end_time, p.steps, sps, p.max_speed, p.ppe_iterations
+        );
+        if let Some(b) = &bar {
+            b.set_position((1000.0 * p.time / p.end_time) as u64);
+            b.set_message(msg);
+        } else if last_log.elapsed().as_secs_f64() > 5.0 || p.time >= p.end_time {
+            tracing::info!("{msg}");
+            last_log = Instant::now();
+        }
+    };
+    tracing::info!(
+        "running {} ({}D, l0 = {} m) into {}",
+        c.name,
+        c.dim,
+        c.l0,
+        out.display()
+    );
+    let result = run_case(&c, &opts, &mut on_progress);
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    match result {
+        Ok(s) => {
+            println!(
+                "completed {}: {} particles, {} steps, {:.1} s wall, PPE iterations mean {:.1} max {}; output in {}",
+                s.case,
+                s.particles.total,
+                s.steps,
+                s.wall_time_s,
+                s.ppe_iterations_mean,
+                s.ppe_iterations_max,
                 out.display()
             );
-            let result = run_case(&c, &opts, &mut on_progress);
-            if let Some(b) = &bar {
-                b.finish_and_clear();
-            }
-            match result {
-                Ok(s) => {
-                    println!(
-                        "completed {}: {} particles, {} steps, {:.1} s wall, PPE iterations mean {:.1} max {}; output in {}",
-                        s.case,
-                        s.particles.total,
-                        s.steps,
-                        s.wall_time_s,
-                        s.ppe_iterations_mean,
-                        s.ppe_iterations_max,
-                        out.display()
-                    );
-                    ExitCode::SUCCESS
-                }
-                Err(mps::RunError::Interrupted { signal, .. }) => {
-                    eprintln!(
-                        "stopped: {}",
-                        result
-                            .as_ref()
-                            .err()
-                            .map(|e| e.to_string())
-                            .unwrap_or_default()
-                    );
-                    ExitCode::from((128 + signal.clamp(0, 127)) as u8)
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::FAILURE
-                }
-            }
+            ExitCode::SUCCESS
+        }
+        Err(mps::RunError::Interrupted { signal, .. }) => {
+            eprintln!(
+                "stopped: {}",
+                result
+                    .as_ref()
+                    .err()
+                    .map(|e| e.to_string())
+                    .unwrap_or_default()
+            );
+            ExitCode::from((128 + signal.clamp(0, 127)) as u8)
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
         }
     }
 }

@@ -23,21 +23,8 @@ fn front_history<const D: usize>(
     (hist, fluid0, fluid_count(&sim))
 }
 
-fn interp(hist: &[(f64, f64)], t: f64) -> f64 {
-    let k = hist
-        .partition_point(|&(tt, _)| tt < t)
-        .clamp(1, hist.len() - 1);
-    let ((t0, z0), (t1, z1)) = (hist[k - 1], hist[k]);
-    z0 + (z1 - z0) * (t - t0) / (t1 - t0)
-}
-
-/// Relative front errors at the Martin & Moyce times.
-fn errors(hist: &[(f64, f64)]) -> Vec<(f64, f64)> {
-    MARTIN_MOYCE_FRONT
-        .iter()
-        .map(|&(t, z)| (t, (interp(hist, t) - z) / z))
-        .collect()
-}
+/// The measurements of `mps validate` (src/validate/dam_break.rs).
+use mps::validate::dam_break::{front_errors as errors, interp};
 
 fn dam_break_2d(a: f64) -> (Vec<(f64, f64)>, usize, usize) {
     let case = presets::dam_break(a, a / 40.0);

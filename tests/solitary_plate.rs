@@ -25,6 +25,7 @@ use mps::pipeline::Simulation;
 use mps::probes::{Probe, ProbeContext};
 use mps::run::case_probes;
 use mps::step::timestep::land_on;
+use mps::validate::plate::{fall_after_top_wet, force_before_contact};
 
 const L0: f64 = 0.004;
 /// Largest |F| before first contact, as a fraction of the Fz peak: measured 6.1 %; the issue's
@@ -102,22 +103,9 @@ fn solitary_wave_on_the_plate_forces_and_stages() {
     let fz_max = event(&events, "fz_max_N_per_m");
     let fz_max_t = event(&events, "fz_max_time_s");
     let fz_reaction = event(&events, "fz_reaction_at_fz_max_N_per_m");
-    let fz = |r: &(f64, Vec<f64>)| r.1[3]; // filtered
-    let before = rows
-        .iter()
-        .filter(|r| r.0 < contact)
-        .map(|r| fz(r).abs().max(r.1[2].abs()))
-        .fold(0.0, f64::max);
-    // the largest fall of Fz within 0.1 s after top_wet
-    let drop = top_wet.map(|tw| {
-        let mut drop = 0.0f64;
-        let mut high = f64::MIN;
-        for v in rows.iter().filter(|r| r.0 >= tw && r.0 <= tw + 0.1).map(fz) {
-            high = high.max(v);
-            drop = drop.max(high - v);
-        }
-        drop
-    });
+    // the measurements of `mps validate` (src/validate/plate.rs)
+    let before = force_before_contact(&rows, contact);
+    let drop = top_wet.map(|tw| fall_after_top_wet(&rows, tw));
     let ratio = fz_reaction / fz_max;
     eprintln!(
         "first contact {contact:.3} s (paper t0 {t0}), top wet {top_wet:?} s, \

@@ -8,37 +8,8 @@ use mps::dim;
 use mps::particles::Kind;
 use mps::pipeline::Simulation;
 
-/// Least-squares line p = a z + b over the interior fluid (off the walls and the surface by
-/// two spacings, where the pressure is not a boundary value).
-fn hydrostatic_fit<const D: usize>(sim: &Simulation<D>, size: &[f64]) -> (f64, f64, f64) {
-    let p = &sim.particles;
-    let l0 = sim.l0;
-    let top = (0..p.len())
-        .filter(|&i| p.kind[i] == Kind::Fluid)
-        .map(|i| p.pos[i][D - 1])
-        .fold(f64::MIN, f64::max);
-    let (mut n, mut sz, mut sp, mut szz, mut szp) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for i in 0..p.len() {
-        let x = &p.pos[i];
-        let inside = (0..D - 1).all(|k| x[k] > 2.0 * l0 && x[k] < size[k] - 2.0 * l0);
-        if p.kind[i] == Kind::Fluid
-            && !p.surface[i]
-            && inside
-            && x[D - 1] > 2.0 * l0
-            && x[D - 1] < top - 2.0 * l0
-        {
-            let (z, pr) = (x[D - 1], p.pressure[i]);
-            n += 1.0;
-            sz += z;
-            sp += pr;
-            szz += z * z;
-            szp += z * pr;
-        }
-    }
-    let a = (n * szp - sz * sp) / (n * szz - sz * sz);
-    let b = (sp - a * sz) / n;
-    (a, b, top)
-}
+/// The measurements of `mps validate` (src/validate/still_water.rs).
+use mps::validate::still_water::{hydrostatic_fit, median};
 
 fn check_still<const D: usize>(mut sim: Simulation<D>, end: f64, size: Vec<f64>) {
     let fluid0 = fluid_count(&sim);
@@ -54,16 +25,12 @@ fn check_still<const D: usize>(mut sim: Simulation<D>, end: f64, size: Vec<f64>)
         slopes.push(-a / (sim.rho * 9.81));
         zeros.push(-b / a - top);
     }
-    let median = |v: &mut Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2])
-    };
-    let (slope, zero) = (median(&mut slopes), median(&mut zeros));
+    let (slope, zero) = (median(&slopes), median(&zeros));
     let vmax = sim.max_speed();
     eprintln!(
         "{D}D still water at {end} s: max speed {vmax:.3e} m/s; over the last second: median slope/rho g {slope:.4} (range {:.4}..{:.4}), median zero - top {:.3} l0",
-        slopes[0],
-        slopes[slopes.len() - 1],
+        slopes.iter().copied().fold(f64::MAX, f64::min),
+        slopes.iter().copied().fold(f64::MIN, f64::max),
         zero / l0
     );
     assert!((slope - 1.0).abs() < 0.02, "slope {slope} of rho g");

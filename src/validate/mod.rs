@@ -145,7 +145,11 @@ pub fn validate(
                         "plots/{name}_{}",
                         p.file_name().unwrap_or_default().to_string_lossy()
                     );
-                    std::fs::copy(&p, out.join(&rel))?;
+                    crate::output::atomic::write_bytes(
+                        &out.join(&rel),
+                        &std::fs::read(&p)?,
+                        false,
+                    )?;
                     plots_written.push(rel);
                 }
                 let desc = format!(

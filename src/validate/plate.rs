@@ -17,6 +17,30 @@ use crate::run::Observer;
 use std::any::Any;
 use std::path::Path;
 
+/// Largest |F| (filtered Fz or Fx, N/m) before the first contact, from the completed rows of
+/// the plate's force probe (columns fx, fz, fx_filtered, fz_filtered, ...).
+pub fn force_before_contact(rows: &[(f64, Vec<f64>)], contact: f64) -> f64 {
+    rows.iter()
+        .filter(|r| r.0 < contact)
+        .map(|r| r.1[3].abs().max(r.1[2].abs()))
+        .fold(0.0, f64::max)
+}
+
+/// The largest fall of the filtered Fz within 0.1 s after the water reaches the top face.
+pub fn fall_after_top_wet(rows: &[(f64, Vec<f64>)], top_wet: f64) -> f64 {
+    let mut drop = 0.0f64;
+    let mut high = f64::MIN;
+    for v in rows
+        .iter()
+        .filter(|r| r.0 >= top_wet && r.0 <= top_wet + 0.1)
+        .map(|r| r.1[3])
+    {
+        high = high.max(v);
+        drop = drop.max(high - v);
+    }
+    drop
+}
+
 #[derive(Debug, Default)]
 struct Watch {
     plate: Option<Block>,
@@ -117,11 +141,7 @@ impl ValidationCase for Plate {
             (contact - t0).abs() < 0.05,
         ));
         // filtered columns: fx 2, fz 3
-        let before = rows
-            .iter()
-            .filter(|r| r.0 < contact)
-            .map(|r| r.1[3].abs().max(r.1[2].abs()))
-            .fold(0.0, f64::max);
+        let before = force_before_contact(&rows, contact);
         let frac = before / fz_max;
         checks.push(Check::regression(
             &name,
@@ -155,16 +175,7 @@ impl ValidationCase for Plate {
                     "within the window".into(),
                     off == 0.0,
                 ));
-                let mut drop = 0.0f64;
-                let mut high = f64::MIN;
-                for v in rows
-                    .iter()
-                    .filter(|r| r.0 >= tw && r.0 <= tw + 0.1)
-                    .map(|r| r.1[3])
-                {
-                    high = high.max(v);
-                    drop = drop.max(high - v);
-                }
+                let drop = fall_after_top_wet(&rows, tw);
                 checks.push(Check::at_target(
                     &name,
                     "fall of Fz within 0.1 s of top_wet / Fz peak",

@@ -7,26 +7,8 @@ use mps::pipeline::Simulation;
 use mps::probes::WaveGauge;
 use mps::step::timestep::land_on;
 
-/// Martin & Moyce (1952), n^2 = 2, surge front: T = t sqrt(2 g / a), Z = x_front / a.
-/// Source: Phil. Trans. R. Soc. A 244:312-324, tabulated values for a = 2.25 in (project
-/// reference table martin-moyce-1952.csv, copied here).
-pub const MARTIN_MOYCE_FRONT: [(f64, f64); 15] = [
-    (0.41, 1.11),
-    (0.84, 1.22),
-    (1.19, 1.44),
-    (1.43, 1.67),
-    (1.63, 1.89),
-    (1.83, 2.11),
-    (1.98, 2.33),
-    (2.20, 2.56),
-    (2.32, 2.78),
-    (2.51, 3.00),
-    (2.65, 3.22),
-    (2.83, 3.44),
-    (2.98, 3.67),
-    (3.11, 3.89),
-    (3.33, 4.11),
-];
+/// Martin & Moyce (1952) surge front, shared with `mps validate`.
+pub use mps::validate::dam_break::MARTIN_MOYCE_FRONT;
 
 /// Advance a simulation to `end`, calling `each` after every step.
 pub fn run_to<const D: usize>(
