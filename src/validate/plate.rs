@@ -78,8 +78,8 @@ impl Observer for Watch {
     }
 }
 
-/// The validation case: l0 = 4 mm in a 2.0 m tank to 1.8 s (quick, the test's), or the preset
-/// at the paper's l0 = 2 mm (full).
+/// The validation case: l0 = 8 mm in a 2.0 m tank to 1.8 s (quick; the test runs 4 mm), or the
+/// preset at the paper's l0 = 2 mm (full).
 pub struct Plate;
 
 impl ValidationCase for Plate {
@@ -90,7 +90,7 @@ impl ValidationCase for Plate {
     fn case(&self, level: Level) -> Case {
         match level {
             Level::Quick => {
-                let mut c = solitary_plate(2, 0.004);
+                let mut c = solitary_plate(2, 0.008);
                 let length = 2.0;
                 c.tank.length = length;
                 c.water[0].max[0] = length;
@@ -145,7 +145,7 @@ impl ValidationCase for Plate {
         let frac = before / fz_max;
         checks.push(Check::regression(
             &name,
-            "|F| before contact / Fz peak",
+            "largest force before contact / Fz peak",
             frac,
             format!("{:.1} % ({before:.2} of {fz_max:.2} N/m)", 100.0 * frac),
             "0 (dry plate)".into(),

@@ -8,6 +8,7 @@ use mps::probes::WaveGauge;
 use mps::step::timestep::land_on;
 
 /// Martin & Moyce (1952) surge front, shared with `mps validate`.
+#[allow(unused_imports)]
 pub use mps::validate::dam_break::MARTIN_MOYCE_FRONT;
 
 /// Advance a simulation to `end`, calling `each` after every step.
