@@ -19,8 +19,11 @@
 pub mod bench;
 pub mod bodies;
 pub mod case;
+pub mod checkpoint;
+pub mod convergence;
 pub mod dim;
 pub mod error;
+pub mod guard;
 pub mod kernel;
 pub mod linsolve;
 pub mod method;
@@ -34,6 +37,7 @@ pub mod rows;
 pub mod run;
 pub mod step;
 pub mod timing;
+pub mod validate;
 pub mod waves;
 
 pub use error::{CaseError, RunError};

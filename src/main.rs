@@ -1,12 +1,16 @@
-//! `mps`: the command line (interface.md): run a case, list and show presets.
+//! `mps`: the command line (interface.md): run (and restart) a case, list and show presets,
+//! validate, convergence studies, benchmarks.
 
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use mps::case::{self, PRESETS};
 use mps::run::{Progress, RunOptions, run_case};
+use mps::validate::Level;
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize};
 use std::time::Instant;
 
 #[derive(Parser)]
@@ -22,13 +26,19 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a preset or a case file into a run folder.
+    /// Run a preset or a case file into a run folder (or continue one: --restart DIR).
     Run {
-        /// A preset name (see `mps presets`) or a case file (.toml).
-        case: String,
+        /// A preset name (see `mps presets`) or a case file (.toml); with --restart, the
+        /// run folder's case.toml by default.
+        #[arg(required_unless_present = "restart")]
+        case: Option<String>,
         /// Run folder (default: runs/<case name>-<timestamp>).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "restart")]
         out: Option<PathBuf>,
+        /// Continue the run in this folder from its newest intact checkpoint (the case must be
+        /// the checkpoint's).
+        #[arg(long, value_name = "DIR")]
+        restart: Option<PathBuf>,
         /// Override a key of the case by its dotted path, e.g. --set l0=0.004.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
@@ -49,6 +59,51 @@ enum Command {
         #[arg(long, value_delimiter = ',', default_value = "1,2")]
         threads: Vec<usize>,
     },
+    /// Run the validation cases and write a report (report.md, report.html, plots); the exit
+    /// code is non-zero when a check fails.
+    Validate {
+        /// Coarse resolutions and short runs (the default; about 15 minutes on 2 cores).
+        #[arg(long, conflicts_with = "full")]
+        quick: bool,
+        /// The paper's resolutions and the 3D case (hours).
+        #[arg(long)]
+        full: bool,
+        /// Report folder (default: validation-<quick|full>-<timestamp>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Only these validation cases (comma separated names, as in the report).
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Run a case at several particle spacings; tabulate and plot its key figures against l0
+    /// with the observed order of convergence.
+    Convergence {
+        /// A preset name or a case file.
+        case: String,
+        /// Spacings (m), comma separated.
+        #[arg(long, value_delimiter = ',', required = true)]
+        l0: Vec<f64>,
+        /// Study folder (default: convergence-<case>-<timestamp>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Continue a stopped run from its newest intact checkpoint (the same as
+    /// `mps run --restart DIR`).
+    Restart {
+        /// The run folder.
+        dir: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// List the built-in cases.
     Presets,
     /// Print a preset as a complete case file (all defaults written out).
@@ -61,17 +116,25 @@ enum Command {
 
 /// Load a preset or file, apply overrides, resolve and validate.
 fn load(spec: &str, sets: &[String]) -> Result<mps::case::Case, mps::CaseError> {
-    let path = Path::new(spec);
-    let is_file = spec.ends_with(".toml") || path.exists();
-    let (mut table, source) = if is_file {
-        (case::load_file(path)?, spec.to_string())
-    } else {
-        (case::load_preset(spec)?, format!("preset {spec}"))
-    };
-    for s in sets {
-        case::apply_set(&mut table, s)?;
+    case::load_spec(spec, sets)
+}
+
+/// SIGINT and SIGTERM set the returned flag to their number (the run checkpoints and stops);
+/// a second one ends the process at once.
+fn stop_on_signals() -> Option<Arc<AtomicUsize>> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let stop = Arc::new(AtomicUsize::new(0));
+    let seen = Arc::new(AtomicBool::new(false));
+    for sig in [SIGINT, SIGTERM] {
+        let ok = signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, seen.clone())
+            .and_then(|_| signal_hook::flag::register(sig, seen.clone()))
+            .and_then(|_| signal_hook::flag::register_usize(sig, stop.clone(), sig as usize));
+        if let Err(e) = ok {
+            eprintln!("warning: cannot handle signal {sig}: {e}");
+            return None;
+        }
     }
-    case::resolve(table, &source)
+    Some(stop)
 }
 
 fn timestamp() -> String {
@@ -105,6 +168,118 @@ fn main() -> ExitCode {
         .init();
     let cli = Cli::parse();
     match cli.command {
+        Command::Validate {
+            quick: _,
+            full,
+            out,
+            only,
+            threads,
+        } => {
+            let level = if full { Level::Full } else { Level::Quick };
+            let out = out.unwrap_or_else(|| {
+                PathBuf::from(format!("validation-{}-{}", level.name(), timestamp()))
+            });
+            let mut cases = mps::validate::cases(level);
+            let names: Vec<String> = cases.iter().map(|c| c.name()).collect();
+            if let Some(bad) = only.iter().find(|o| !names.contains(o)) {
+                eprintln!(
+                    "error: --only {bad}: no such validation case (the cases: {})",
+                    names.join(", ")
+                );
+                return ExitCode::from(2);
+            }
+            if !only.is_empty() {
+                cases.retain(|c| only.contains(&c.name()));
+            }
+            let threads = threads
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            match mps::validate::validate(&cases, level, &out, threads, |m| tracing::info!("{m}")) {
+                Ok(r) => {
+                    let total = r.checks().count();
+                    println!(
+                        "validation --{}: {} of {total} checks pass, {:.0} s wall; report in {}",
+                        level.name(),
+                        total - r.failed(),
+                        r.wall_s,
+                        out.join("report.md").display()
+                    );
+                    for c in r.checks().filter(|c| !c.pass) {
+                        println!(
+                            "FAIL {}: {}: {} ({})",
+                            c.case, c.name, c.measured, c.tolerance
+                        );
+                    }
+                    if r.passed() {
+                        ExitCode::SUCCESS
+                    } else {
+                        ExitCode::FAILURE
+                    }
+                }
+                Err(e) => {
+                    eprintln!("error: writing the report in {}: {e}", out.display());
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        Command::Convergence {
+            case,
+            l0,
+            out,
+            set,
+            threads,
+        } => {
+            if l0.iter().any(|h| !(h.is_finite() && *h > 0.0)) {
+                eprintln!("error: --l0: expected positive spacings, e.g. --l0 0.008,0.004,0.002");
+                return ExitCode::from(2);
+            }
+            if let Err(e) = load(&case, &set) {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+            let out = out.unwrap_or_else(|| {
+                PathBuf::from(format!(
+                    "convergence-{}-{}",
+                    case.trim_end_matches(".toml").replace('/', "_"),
+                    timestamp()
+                ))
+            });
+            let threads = threads
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            match mps::convergence::convergence(&case, &set, &l0, &out, threads, |m| {
+                tracing::info!("{m}")
+            }) {
+                Ok(s) => {
+                    println!(
+                        "convergence of {} over l0 = {:?}: {} figures; table in {}",
+                        s.case,
+                        s.l0,
+                        s.figures.len(),
+                        out.join("convergence.md").display()
+                    );
+                    for f in &s.figures {
+                        println!(
+                            "{:<40} {}  order {}",
+                            f.name,
+                            f.values
+                                .iter()
+                                .map(|v| format!("{v:>12.6}"))
+                                .collect::<Vec<_>>()
+                                .join(" "),
+                            f.order.map_or("-".into(), |p| format!("{p:.2}"))
+                        );
+                    }
+                    if s.status.iter().all(|st| st == "completed") {
+                        ExitCode::SUCCESS
+                    } else {
+                        ExitCode::FAILURE
+                    }
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
         Command::Presets => {
             for (name, desc) in PRESETS {
                 println!("{name:<22} {desc}");
@@ -186,82 +361,122 @@ fn main() -> ExitCode {
         Command::Run {
             case,
             out,
+            restart,
             set,
             threads,
             force,
-        } => {
-            let c = match load(&case, &set) {
-                Ok(c) => c,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
-            };
-            let out = out.unwrap_or_else(|| {
-                PathBuf::from("runs").join(format!("{}-{}", c.name, timestamp()))
-            });
-            let threads = threads
-                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-            let opts = RunOptions {
-                out_dir: out.clone(),
-                threads,
-                force,
-            };
-            let bar = std::io::stderr().is_terminal().then(|| {
-                let b = ProgressBar::new(1000);
-                b.set_style(
-                    ProgressStyle::with_template(
-                        "{bar:40} t = {msg} [{elapsed_precise} < {eta_precise}]",
-                    )
-                    .expect("valid template"),
-                );
-                b
-            });
-            let mut last_log = Instant::now();
-            let mut on_progress = |p: &Progress| {
-                let sps = p.steps as f64 / p.wall_s.max(1e-9);
-                let msg = format!(
-                    "{:.4} / {} s, step {}, {:.0} steps/s, |V|max {:.3} m/s, PPE iter {:.0}",
-                    p.time, p.end_time, p.steps, sps, p.max_speed, p.ppe_iterations
-                );
-                if let Some(b) = &bar {
-                    b.set_position((1000.0 * p.time / p.end_time) as u64);
-                    b.set_message(msg);
-                } else if last_log.elapsed().as_secs_f64() > 5.0 || p.time >= p.end_time {
-                    tracing::info!("{msg}");
-                    last_log = Instant::now();
-                }
-            };
-            tracing::info!(
-                "running {} ({}D, l0 = {} m) into {}",
-                c.name,
-                c.dim,
-                c.l0,
+        } => run_command(case, out, restart, set, threads, force),
+        Command::Restart { dir, threads } => {
+            run_command(None, None, Some(dir), vec![], threads, false)
+        }
+    }
+}
+
+/// `mps run` (and `mps restart DIR`, the same as `mps run --restart DIR`).
+fn run_command(
+    case: Option<String>,
+    out: Option<PathBuf>,
+    restart: Option<PathBuf>,
+    set: Vec<String>,
+    threads: Option<usize>,
+    force: bool,
+) -> ExitCode {
+    let spec = match (&case, &restart) {
+        (Some(c), _) => c.clone(),
+        (None, Some(dir)) => dir.join("case.toml").display().to_string(),
+        (None, None) => unreachable!("clap requires a case or --restart"),
+    };
+    if let Some(dir) = &restart
+        && !dir.join("case.toml").is_file()
+    {
+        eprintln!(
+            "error: cannot restart from {}: not a run folder (no case.toml)",
+            dir.display()
+        );
+        return ExitCode::from(2);
+    }
+    let c = match load(&spec, &set) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let out = restart
+        .clone()
+        .or(out)
+        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-{}", c.name, timestamp())));
+    let threads =
+        threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let opts = RunOptions {
+        out_dir: out.clone(),
+        threads,
+        force,
+        restart: restart.is_some(),
+        stop: stop_on_signals(),
+    };
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = ProgressBar::new(1000);
+        b.set_style(
+            ProgressStyle::with_template("{bar:40} t = {msg} [{elapsed_precise} < {eta_precise}]")
+                .expect("valid template"),
+        );
+        b
+    });
+    let mut last_log = Instant::now();
+    let mut on_progress = |p: &Progress| {
+        let sps = p.steps as f64 / p.wall_s.max(1e-9);
+        let msg = format!(
+            "{:.4} / {} s, step {}, {:.0} steps/s, |V|max {:.3} m/s, PPE iter {:.0}",
+            p.time, p.end_time, p.steps, sps, p.max_speed, p.ppe_iterations
+        );
+        if let Some(b) = &bar {
+            b.set_position((1000.0 * p.time / p.end_time) as u64);
+            b.set_message(msg);
+        } else if last_log.elapsed().as_secs_f64() > 5.0 || p.time >= p.end_time {
+            tracing::info!("{msg}");
+            last_log = Instant::now();
+        }
+    };
+    tracing::info!(
+        "running {} ({}D, l0 = {} m) into {}",
+        c.name,
+        c.dim,
+        c.l0,
+        out.display()
+    );
+    let result = run_case(&c, &opts, &mut on_progress);
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    match result {
+        Ok(s) => {
+            println!(
+                "completed {}: {} particles, {} steps, {:.1} s wall, PPE iterations mean {:.1} max {}; output in {}",
+                s.case,
+                s.particles.total,
+                s.steps,
+                s.wall_time_s,
+                s.ppe_iterations_mean,
+                s.ppe_iterations_max,
                 out.display()
             );
-            let result = run_case(&c, &opts, &mut on_progress);
-            if let Some(b) = &bar {
-                b.finish_and_clear();
-            }
-            match result {
-                Ok(s) => {
-                    println!(
-                        "completed {}: {} particles, {} steps, {:.1} s wall, PPE iterations mean {:.1} max {}; output in {}",
-                        s.case,
-                        s.particles.total,
-                        s.steps,
-                        s.wall_time_s,
-                        s.ppe_iterations_mean,
-                        s.ppe_iterations_max,
-                        out.display()
-                    );
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::FAILURE
-                }
-            }
+            ExitCode::SUCCESS
+        }
+        Err(mps::RunError::Interrupted { signal, .. }) => {
+            eprintln!(
+                "stopped: {}",
+                result
+                    .as_ref()
+                    .err()
+                    .map(|e| e.to_string())
+                    .unwrap_or_default()
+            );
+            ExitCode::from((128 + signal.clamp(0, 127)) as u8)
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
         }
     }
 }

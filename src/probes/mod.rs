@@ -53,4 +53,10 @@ pub trait Probe<const D: usize>: Send {
     fn wet_maps(&self) -> Option<&WetMaps> {
         None
     }
+    /// What the probe remembers between samples (beyond scratch buffers), for a checkpoint.
+    fn state(&self) -> Vec<f64> {
+        vec![]
+    }
+    /// Put back what [`Probe::state`] returned.
+    fn restore(&mut self, _state: &[f64]) {}
 }

@@ -7,26 +7,9 @@ use mps::pipeline::Simulation;
 use mps::probes::WaveGauge;
 use mps::step::timestep::land_on;
 
-/// Martin & Moyce (1952), n^2 = 2, surge front: T = t sqrt(2 g / a), Z = x_front / a.
-/// Source: Phil. Trans. R. Soc. A 244:312-324, tabulated values for a = 2.25 in (project
-/// reference table martin-moyce-1952.csv, copied here).
-pub const MARTIN_MOYCE_FRONT: [(f64, f64); 15] = [
-    (0.41, 1.11),
-    (0.84, 1.22),
-    (1.19, 1.44),
-    (1.43, 1.67),
-    (1.63, 1.89),
-    (1.83, 2.11),
-    (1.98, 2.33),
-    (2.20, 2.56),
-    (2.32, 2.78),
-    (2.51, 3.00),
-    (2.65, 3.22),
-    (2.83, 3.44),
-    (2.98, 3.67),
-    (3.11, 3.89),
-    (3.33, 4.11),
-];
+/// Martin & Moyce (1952) surge front, shared with `mps validate`.
+#[allow(unused_imports)]
+pub use mps::validate::dam_break::MARTIN_MOYCE_FRONT;
 
 /// Advance a simulation to `end`, calling `each` after every step.
 pub fn run_to<const D: usize>(
@@ -92,6 +75,68 @@ pub fn gauge_records<const D: usize>(
         sim.advance(dt).expect("the step succeeds");
         if (sim.time - target).abs() < 1e-9 {
             sim.time = target;
+        }
+    }
+}
+
+/// Every file under `dir` (relative paths, sorted), the checkpoints left out.
+pub fn run_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    fn walk(root: &std::path::Path, d: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+        for e in std::fs::read_dir(d).unwrap().flatten() {
+            let p = e.path();
+            let rel = p.strip_prefix(root).unwrap().to_path_buf();
+            if rel.starts_with("checkpoints") {
+                continue;
+            }
+            if p.is_dir() {
+                walk(root, &p, out);
+            } else {
+                out.push(rel);
+            }
+        }
+    }
+    let mut out = vec![];
+    walk(dir, dir, &mut out);
+    out.sort();
+    out
+}
+
+/// Two run folders hold the same files with the same bytes; `summary.json` is compared
+/// without its wall time, checkpoint and the keys named in `skip`.
+pub fn compare_runs(a: &std::path::Path, b: &std::path::Path, skip: &[&str]) {
+    let (fa, fb) = (run_files(a), run_files(b));
+    assert_eq!(fa, fb, "the same files");
+    for f in &fa {
+        let (x, y) = (
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+        );
+        if f.as_os_str() == "summary.json" {
+            let strip = |v: &[u8]| {
+                let mut j: serde_json::Value = serde_json::from_slice(v).unwrap();
+                let o = j.as_object_mut().unwrap();
+                for k in ["wall_time_s", "checkpoint"].iter().chain(skip) {
+                    o.remove(*k);
+                }
+                j
+            };
+            assert_eq!(strip(&x), strip(&y), "summary.json");
+        } else {
+            assert!(x == y, "{} differs", f.display());
+        }
+    }
+}
+
+/// Copy a folder tree.
+pub fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap().flatten() {
+        let p = e.path();
+        let q = to.join(e.file_name());
+        if p.is_dir() {
+            copy_dir(&p, &q);
+        } else {
+            std::fs::copy(&p, &q).unwrap();
         }
     }
 }
