@@ -78,7 +78,7 @@ impl Observer for Watch {
     }
 }
 
-/// The validation case: l0 = 8 mm in a 2.0 m tank to 1.8 s (quick; the test runs 4 mm), or the
+/// The validation case: l0 = 4 mm in a 2.0 m tank to 1.8 s (quick, as the test), or the
 /// preset at the paper's l0 = 2 mm (full).
 pub struct Plate;
 
@@ -90,7 +90,7 @@ impl ValidationCase for Plate {
     fn case(&self, level: Level) -> Case {
         match level {
             Level::Quick => {
-                let mut c = solitary_plate(2, 0.008);
+                let mut c = solitary_plate(2, 0.004);
                 let length = 2.0;
                 c.tank.length = length;
                 c.water[0].max[0] = length;

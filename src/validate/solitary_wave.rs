@@ -170,7 +170,7 @@ impl ValidationCase for InitialWave {
     }
 }
 
-/// The Goring piston's wave: l0 = 8 mm (quick) or 2 mm (full, the paper's), in a 1.3 m tank,
+/// The Goring piston's wave: l0 = 4 mm (quick) or 2 mm (full, the paper's), in a 1.3 m tank,
 /// the piston starting at 0.2 s, to 1.85 s (the test runs l0 = 4 mm).
 pub struct PistonWave;
 
@@ -182,7 +182,7 @@ impl ValidationCase for PistonWave {
     }
 
     fn case(&self, level: Level) -> Case {
-        let l0 = if level == Level::Quick { 0.008 } else { 0.002 };
+        let l0 = if level == Level::Quick { 0.004 } else { 0.002 };
         let mut c = solitary_wave(2, l0);
         let length = 1.3;
         c.tank.length = length;
