@@ -11,12 +11,13 @@
 mod common;
 
 use common::{fluid_count, gauge_records, simulation};
+use mps::case::Case;
 use mps::case::presets::{SOLITARY_HEIGHT, solitary_wave};
-use mps::case::{Case, Motion, SolitaryInit};
 use mps::particles::Kind;
 use mps::pipeline::Simulation;
 use mps::probes::{crest, half_height_duration};
-use mps::waves::{ExpectedWave, Theory};
+use mps::validate::solitary_wave::{initial_wave_case, piston_case};
+use mps::waves::ExpectedWave;
 
 const L0: f64 = 0.004;
 
@@ -27,21 +28,9 @@ fn inside_tank(sim: &Simulation<2>, length: f64) -> bool {
         .all(|i| p.pos[i][0] > 0.0 && p.pos[i][0] < length && p.pos[i][1] > 0.0)
 }
 
-/// Case 3 with a shorter tank (1.3 m instead of 2.5 m: the end wall's reflection reaches the
-/// gauge at 0.61 m only after 2.2 s, after this test ends) and the piston starting at 0.2 s; the
-/// run ends once the wave's back has fallen below half height at the gauge.
+/// Case 3 with a shorter tank and the piston starting at 0.2 s, as the validation runs it.
 fn paddle_case() -> Case {
-    let mut c = solitary_wave(2, L0);
-    let length = 1.3;
-    c.tank.length = length;
-    c.water[0].max[0] = length;
-    c.solid[0].motion = Motion::Goring {
-        height: SOLITARY_HEIGHT,
-        depth: 0.0,
-        start: 0.2,
-    };
-    c.end_time = 1.85;
-    c
+    piston_case(L0)
 }
 
 #[test]
@@ -104,16 +93,8 @@ fn piston_wave_at_the_first_gauge_matches_the_theory() {
 
 #[test]
 fn solitary_initial_condition_propagates_with_its_height_and_speed() {
-    let mut case = solitary_wave(2, L0);
-    let length = 1.8;
-    case.tank.length = length;
-    case.water[0].max[0] = length;
-    case.solid.clear();
-    case.initial.solitary = Some(SolitaryInit {
-        height: SOLITARY_HEIGHT,
-        crest: 0.6,
-        theory: Theory::Third,
-    });
+    let case = initial_wave_case(L0);
+    let length = case.tank.length;
     let expected = ExpectedWave::of(&case).unwrap();
     let c = expected.wave().celerity();
     // stations 0.2 m and 0.7 m ahead of the initial crest: the first one past the initial

@@ -56,23 +56,21 @@ pub struct CgWork {
     z: Vec<f64>,
     p: Vec<f64>,
     q: Vec<f64>,
-    partial: Vec<(f64, f64)>,
+    partial: Vec<f64>,
 }
 
-/// Sum per-block pairs in block order.
-fn total(partial: &[(f64, f64)]) -> (f64, f64) {
-    partial
-        .iter()
-        .fold((0.0, 0.0), |(a, b), &(x, y)| (a + x, b + y))
+/// Sum of the per-block partial sums, in block order.
+fn total(partial: &[f64]) -> f64 {
+    partial.iter().sum()
 }
 
-/// Sum over fixed blocks of `f(lo, chunk)` pairs, in block order.
-fn blocks_dot(a: &[f64], b: &[f64], partial: &mut Vec<(f64, f64)>) -> f64 {
+/// Dot product: per-block sums in parallel, added in block order.
+fn blocks_dot(a: &[f64], b: &[f64], partial: &mut Vec<f64>) -> f64 {
     a.par_chunks(BLOCK)
         .zip(b.par_chunks(BLOCK))
-        .map(|(x, y)| (x.iter().zip(y).map(|(u, v)| u * v).sum::<f64>(), 0.0))
+        .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u * v).sum::<f64>())
         .collect_into_vec(partial);
-    total(partial).0
+    total(partial)
 }
 
 /// Solve the symmetric positive definite system `a x = b` with preconditioner `m`; `x` is
@@ -129,11 +127,11 @@ pub fn conjugate_gradient(
                         *qk = a.row_dot(i, p);
                         pq += p[i] * *qk;
                     }
-                    (pq, 0.0)
+                    pq
                 })
                 .collect_into_vec(&mut w.partial);
         }
-        let pq = total(&w.partial).0;
+        let pq = total(&w.partial);
         if pq <= 0.0 || !pq.is_finite() {
             return Err(SolverError::NotPositiveDefinite(format!("p.Ap = {pq:e}")));
         }
@@ -153,11 +151,11 @@ pub fn conjugate_gradient(
                         rc[k] -= alpha * q[i];
                         rr += rc[k] * rc[k];
                     }
-                    (rr, 0.0)
+                    rr
                 })
                 .collect_into_vec(&mut w.partial);
         }
-        r_norm = total(&w.partial).0.sqrt();
+        r_norm = total(&w.partial).sqrt();
         if !r_norm.is_finite() {
             return Err(SolverError::NonFinite);
         }

@@ -43,25 +43,14 @@ impl Reorder {
                 }
             }
         }
-        let max_coord = (1u64 << (64 / D as u32)) - 1;
         self.slots.clear();
         self.keys.clear();
         for i in 0..n {
             if p.kind[i] != Kind::Fluid {
                 continue;
             }
-            let mut c = [0u64; D];
-            for d in 0..D {
-                let v = ((p.pos[i][d] - lo[d]) / cell).floor();
-                // NaN and negative to 0, huge values to the top
-                c[d] = if v > 0.0 {
-                    (v as u64).min(max_coord)
-                } else {
-                    0
-                };
-            }
             self.slots.push(i as u32);
-            self.keys.push((morton(c), i as u32));
+            self.keys.push((cell_key(&p.pos[i], &lo, cell), i as u32));
         }
         // stable in the old index: deterministic
         self.keys.sort_unstable();
@@ -100,11 +89,18 @@ fn permute<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
     v.extend(order.iter().map(|&o| old[o as usize]));
 }
 
-/// The cell key of a point, for tests.
+/// The Morton key of the cell (`cell` wide, counted from `lo`) holding `x`.
 pub fn cell_key<const D: usize>(x: &Vector<D>, lo: &Vector<D>, cell: f64) -> u64 {
+    let max_coord = (1u64 << (64 / D as u32)) - 1;
     let mut c = [0u64; D];
     for d in 0..D {
-        c[d] = ((x[d] - lo[d]) / cell).floor().max(0.0) as u64;
+        let v = ((x[d] - lo[d]) / cell).floor();
+        // NaN and negative to 0, huge values to the top
+        c[d] = if v > 0.0 {
+            (v as u64).min(max_coord)
+        } else {
+            0
+        };
     }
     morton(c)
 }

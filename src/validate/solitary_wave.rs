@@ -67,6 +67,39 @@ impl Observer for Watch {
     }
 }
 
+/// Case 3 in a 1.8 m tank without the piston, a third-order solitary wave starting with its
+/// crest at 0.6 m (no gauges, end time of the preset).
+pub fn initial_wave_case(l0: f64) -> Case {
+    let mut c = solitary_wave(2, l0);
+    let length = 1.8;
+    c.tank.length = length;
+    c.water[0].max[0] = length;
+    c.solid.clear();
+    c.initial.solitary = Some(SolitaryInit {
+        height: SOLITARY_HEIGHT,
+        crest: 0.6,
+        theory: Theory::Third,
+    });
+    c
+}
+
+/// Case 3 in a 1.3 m tank (the end wall's reflection reaches the gauge at 0.61 m only after
+/// 2.2 s), the piston starting at 0.2 s, to 1.85 s (the wave's back has then fallen below half
+/// height at the gauge).
+pub fn piston_case(l0: f64) -> Case {
+    let mut c = solitary_wave(2, l0);
+    let length = 1.3;
+    c.tank.length = length;
+    c.water[0].max[0] = length;
+    c.solid[0].motion = Motion::Goring {
+        height: SOLITARY_HEIGHT,
+        depth: 0.0,
+        start: 0.2,
+    };
+    c.end_time = 1.85;
+    c
+}
+
 fn gauges(c: &mut Case, stations: &[f64]) {
     c.probes.gauge = stations
         .iter()
@@ -92,16 +125,7 @@ impl ValidationCase for InitialWave {
 
     fn case(&self, level: Level) -> Case {
         let l0 = if level == Level::Quick { 0.005 } else { 0.002 };
-        let mut c = solitary_wave(2, l0);
-        let length = 1.8;
-        c.tank.length = length;
-        c.water[0].max[0] = length;
-        c.solid.clear();
-        c.initial.solitary = Some(SolitaryInit {
-            height: SOLITARY_HEIGHT,
-            crest: 0.6,
-            theory: Theory::Third,
-        });
+        let mut c = initial_wave_case(l0);
         gauges(&mut c, &[X1, X2]);
         c.end_time = ExpectedWave::of(&c).map_or(1.0, |w| w.crest_time(X2) + 0.15);
         c
@@ -183,17 +207,8 @@ impl ValidationCase for PistonWave {
 
     fn case(&self, level: Level) -> Case {
         let l0 = if level == Level::Quick { 0.004 } else { 0.002 };
-        let mut c = solitary_wave(2, l0);
-        let length = 1.3;
-        c.tank.length = length;
-        c.water[0].max[0] = length;
-        c.solid[0].motion = Motion::Goring {
-            height: SOLITARY_HEIGHT,
-            depth: 0.0,
-            start: 0.2,
-        };
+        let mut c = piston_case(l0);
         gauges(&mut c, &[X_PISTON]);
-        c.end_time = 1.85;
         c
     }
 
