@@ -438,7 +438,7 @@ fn run_command(
     });
     let mut last_log = Instant::now();
     let mut on_progress = |p: &Progress| {
-        let sps = p.steps as f64 / p.wall_s.max(1e-9);
+        let sps = (p.steps - p.start_step) as f64 / p.wall_s.max(1e-9);
         let msg = format!(
             "{:.4} / {} s, step {}, {:.0} steps/s, |V|max {:.3} m/s, PPE iter {:.0}",
             p.time, p.end_time, p.steps, sps, p.max_speed, p.ppe_iterations

@@ -79,6 +79,9 @@ pub struct CollisionParams {
     pub distance: f64,
     /// Restitution of the normal relative velocity.
     pub restitution: f64,
+    /// After the step, a fluid particle nearer than this (in l0) to the face of its nearest
+    /// wall particle is put back (src/step/clearance.rs); 0 turns it off.
+    pub wall_clearance: f64,
 }
 
 impl Default for CollisionParams {
@@ -87,6 +90,7 @@ impl Default for CollisionParams {
             enabled: true,
             distance: 0.5,
             restitution: 0.2,
+            wall_clearance: 0.5,
         }
     }
 }
@@ -343,6 +347,10 @@ impl Scheme {
                 },
                 wall_pressure: WallPressure::Solved,
                 velocity_filter: 0.0,
+                collision: CollisionParams {
+                    wall_clearance: 0.0,
+                    ..CollisionParams::default()
+                },
                 ..base
             },
             Scheme::Textbook => MethodParams {
@@ -368,6 +376,10 @@ impl Scheme {
                 },
                 wall_pressure: WallPressure::Solved,
                 velocity_filter: 0.0,
+                collision: CollisionParams {
+                    wall_clearance: 0.0,
+                    ..CollisionParams::default()
+                },
                 ..base
             },
         }

@@ -14,7 +14,7 @@ use crate::operators::Operators;
 use crate::particles::{Kind, Particles};
 use crate::step::pressure::{PressureInputs, PressureSystem};
 use crate::step::reorder::Reorder;
-use crate::step::{collision, correct, predict, shifting, smoothing, surface, timestep};
+use crate::step::{clearance, collision, correct, predict, shifting, smoothing, surface, timestep};
 use crate::timing::{Laps, Stage, StageTimes};
 
 /// Running totals of a simulation.
@@ -25,6 +25,8 @@ pub struct RunStats {
     pub ppe_iterations_max: usize,
     pub collisions: usize,
     pub isolated_marked: usize,
+    /// Fluid particles put back off a wall face (src/step/clearance.rs).
+    pub wall_clearances: usize,
 }
 
 impl RunStats {
@@ -378,6 +380,15 @@ impl<const D: usize> Simulation<D> {
                 dt,
                 &mut self.vel_grad,
                 &mut self.buf_a,
+            );
+        }
+        if m.collision.wall_clearance > 0.0 {
+            self.stats.wall_clearances += clearance::keep_clear(
+                &self.nb,
+                &mut self.particles,
+                m.collision.wall_clearance,
+                m.collision.restitution,
+                self.l0,
             );
         }
         laps.lap(&mut self.timing, Stage::Correction);

@@ -42,6 +42,9 @@ pub struct Progress {
     pub time: f64,
     pub end_time: f64,
     pub steps: usize,
+    /// The step this process started from (the checkpoint's on a restart, else 0).
+    pub start_step: usize,
+    /// Wall time since this process started the run (s).
     pub wall_s: f64,
     pub max_speed: f64,
     pub ppe_iterations: f64,
@@ -229,6 +232,16 @@ fn first_difference(a: &toml::Value, b: &toml::Value, path: &str) -> Option<Stri
     }
 }
 
+/// Whether a checkpoint's case, read by this version (its settings added since at their
+/// defaults, which keep the earlier behaviour), is the case `case_toml`.
+fn same_case_by_defaults(saved_case: &str, case_toml: &str) -> bool {
+    toml::from_str::<toml::Table>(saved_case)
+        .ok()
+        .and_then(|t| crate::case::resolve(t, "checkpoint").ok())
+        .and_then(|c| toml::to_string(&c).ok())
+        .is_some_and(|text| text == case_toml)
+}
+
 /// The newest intact checkpoint of `dir` for this case (the state, the progress, the path and
 /// why newer files were skipped); refuses a checkpoint of another case.
 fn load_checkpoint<const D: usize>(
@@ -242,7 +255,7 @@ fn load_checkpoint<const D: usize>(
     let mut mismatch = None;
     let loaded = checkpoint::load_latest(dir, |payload| {
         let (_, saved_case) = checkpoint::peek(payload)?;
-        if saved_case != case_toml {
+        if saved_case != case_toml && !same_case_by_defaults(&saved_case, case_toml) {
             let key = match (
                 toml::from_str::<toml::Value>(&saved_case),
                 toml::from_str::<toml::Value>(case_toml),
@@ -382,6 +395,7 @@ fn run_dim<const D: usize>(
     let (mut ck_step, mut ck_wall) = (sim.step, Instant::now());
     observer.observe(&sim);
 
+    let start_step = sim.step;
     let result = (|| -> Result<(), RunError> {
         loop {
             let t = sim.time;
@@ -470,6 +484,7 @@ fn run_dim<const D: usize>(
                     time: sim.time,
                     end_time: end,
                     steps: sim.step,
+                    start_step,
                     wall_s: started.elapsed().as_secs_f64(),
                     max_speed: sim.max_speed(),
                     ppe_iterations: sim.stats.ppe_iterations_mean(),
@@ -512,6 +527,7 @@ fn run_dim<const D: usize>(
     summary.wall_time_s = wall(&started);
     summary.ppe_iterations_mean = sim.stats.ppe_iterations_mean();
     summary.ppe_iterations_max = sim.stats.ppe_iterations_max;
+    summary.wall_clearances = sim.stats.wall_clearances;
     summary.max_speed_end_m_per_s = sim.max_speed();
     if !interrupted {
         gauge_results(
@@ -834,4 +850,33 @@ fn view_plots<const D: usize>(case: &Case, sim: &Simulation<D>, dir: &Path) -> R
         render(&path, &scene, view, 1600)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_checkpoint_without_a_newer_setting_is_the_same_case_at_its_default() {
+        let case = crate::case::preset("dam-break").unwrap();
+        let full = toml::to_string(&case).unwrap();
+        let mut table: toml::Table = full.parse().unwrap();
+        let collision = table["method"]["collision"].as_table().unwrap().clone();
+        let mut older = collision.clone();
+        older.remove("wall_clearance").unwrap();
+        let mut put = |c: toml::Table| {
+            table["method"]
+                .as_table_mut()
+                .unwrap()
+                .insert("collision".into(), toml::Value::Table(c));
+            toml::to_string(&table).unwrap()
+        };
+        // written before the setting existed: the same case
+        assert!(same_case_by_defaults(&put(older), &full));
+        // the setting away from its default: another case
+        let mut changed = collision;
+        changed.insert("wall_clearance".into(), toml::Value::Float(0.3));
+        assert!(!same_case_by_defaults(&put(changed), &full));
+        assert!(!same_case_by_defaults("not toml [", &full));
+    }
 }

@@ -82,6 +82,7 @@ pub fn encode<const D: usize>(
         s.ppe_iterations_max,
         s.collisions,
         s.isolated_marked,
+        s.wall_clearances,
     ]);
     e.usize(sim.last_solve.iterations);
     e.f64(sim.last_solve.residual);
@@ -137,7 +138,8 @@ pub fn decode<const D: usize>(payload: &[u8]) -> Result<Checkpoint<D>, DecodeErr
     let time = d.f64()?;
     let step = d.usize()?;
     let s = d.usizes()?;
-    if s.len() != 5 {
+    // five before the wall clearance was counted
+    if !(5..=6).contains(&s.len()) {
         return Err(DecodeError("bad run statistics".into()));
     }
     let stats = RunStats {
@@ -146,6 +148,7 @@ pub fn decode<const D: usize>(payload: &[u8]) -> Result<Checkpoint<D>, DecodeErr
         ppe_iterations_max: s[2],
         collisions: s[3],
         isolated_marked: s[4],
+        wall_clearances: s.get(5).copied().unwrap_or(0),
     };
     let last_solve = SolveReport {
         iterations: d.usize()?,

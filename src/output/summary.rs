@@ -27,6 +27,8 @@ pub struct Summary {
     pub ppe_iterations_mean: f64,
     pub ppe_iterations_max: usize,
     pub max_speed_end_m_per_s: f64,
+    /// Fluid particles put back off a wall face over the run (method `collision.wall_clearance`).
+    pub wall_clearances: usize,
     pub status: String,
     pub events: BTreeMap<String, f64>,
     /// What went wrong without failing the run (a plot that could not be drawn).

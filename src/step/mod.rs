@@ -1,5 +1,6 @@
 //! The stages of one semi-implicit time step (method.md section 5), one file each.
 
+pub mod clearance;
 pub mod collision;
 pub mod correct;
 pub mod predict;

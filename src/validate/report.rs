@@ -23,6 +23,7 @@ pub struct Report {
     pub level: String,
     pub cases: Vec<CaseResult>,
     pub wall_s: f64,
+    /// Cases run at a time, each on one thread.
     pub threads: usize,
 }
 
@@ -70,7 +71,7 @@ fn html_escape(s: &str) -> String {
 pub fn write_report(out: &Path, r: &Report) -> std::io::Result<()> {
     let total = r.checks().count();
     let head = format!(
-        "mps validate --{}: {} of {total} checks pass ({}), {:.0} s wall on {} threads",
+        "mps validate --{}: {} of {total} checks pass ({}), {:.0} s wall, {} cases at a time (one thread each)",
         r.level,
         total - r.failed(),
         if r.passed() { "all pass" } else { "some FAIL" },

@@ -140,3 +140,21 @@ pub fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
         }
     }
 }
+
+/// Run a test's body on a thread pool of its own with one worker. The test harness runs as many
+/// tests side by side as the machine has cores; on the shared global pool their parallel loops
+/// would hand work back and forth between the cores (and spin), on pools of their own each test
+/// keeps one core busy with no hand-off. Results do not depend on the thread count
+/// (`tests/determinism.rs`).
+/// Its wall time goes to stderr (seen with `cargo test -- --nocapture`).
+pub fn on_one_thread<R: Send>(body: impl FnOnce() -> R + Send) -> R {
+    let name = std::thread::current().name().unwrap_or("test").to_string();
+    let started = std::time::Instant::now();
+    let result = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a one-thread pool")
+        .install(body);
+    eprintln!("{name}: {:.0} s", started.elapsed().as_secs_f64());
+    result
+}

@@ -65,26 +65,30 @@ fn check_still<const D: usize>(mut sim: Simulation<D>, end: f64, size: Vec<f64>)
 
 #[test]
 fn still_water_2d_stays_still_for_10_s() {
-    let case = presets::still_water(2, 0.005);
-    check_still(
-        simulation::<2>(&case),
-        10.0,
-        vec![case.tank.length, case.tank.height],
-    );
+    crate::common::on_one_thread(|| {
+        let case = presets::still_water(2, 0.005);
+        check_still(
+            simulation::<2>(&case),
+            10.0,
+            vec![case.tank.length, case.tank.height],
+        );
+    })
 }
 
 #[test]
 fn still_water_3d_small_box_stays_still_for_2_s() {
-    let l0 = 0.005;
-    let mut case = presets::still_water(3, l0);
-    case.tank.length = 0.1;
-    case.tank.width = 0.05;
-    case.tank.height = 0.07;
-    case.water[0].max = vec![0.1, 0.05, 0.05];
-    case.probes.pressure.clear();
-    check_still(
-        simulation::<3>(&case),
-        2.0,
-        vec![case.tank.length, case.tank.width, case.tank.height],
-    );
+    crate::common::on_one_thread(|| {
+        let l0 = 0.005;
+        let mut case = presets::still_water(3, l0);
+        case.tank.length = 0.1;
+        case.tank.width = 0.05;
+        case.tank.height = 0.07;
+        case.water[0].max = vec![0.1, 0.05, 0.05];
+        case.probes.pressure.clear();
+        check_still(
+            simulation::<3>(&case),
+            2.0,
+            vec![case.tank.length, case.tank.width, case.tank.height],
+        );
+    })
 }

@@ -32,50 +32,54 @@ fn dam_break_2d(a: f64) -> (Vec<(f64, f64)>, usize, usize) {
 
 #[test]
 fn dam_break_front_follows_martin_moyce_and_scales() {
-    let (hist, f0, f1) = dam_break_2d(0.146);
-    assert_eq!(f0, f1, "particle count changed");
-    let err = errors(&hist);
-    let mean = err.iter().map(|e| e.1.abs()).sum::<f64>() / err.len() as f64;
-    for (t, e) in &err {
-        eprintln!("T = {t:.2}: front error {:+.1} %", 100.0 * e);
-    }
-    eprintln!("mean |error| {:.2} %", 100.0 * mean);
-    // What the default scheme reaches today (README, "Validation status"): the front runs
-    // 1-22 % ahead of the experiment, mean 13.9 %, advancing late at the ideal (Ritter) speed
-    // 2 sqrt(g a) where the experiment is ~7 % slower; the target (mean 5 %, 8 % late)
-    // is not met. These bounds guard against regressions, not the target.
-    assert!(mean < 0.16, "mean front error {mean}");
-    for (t, e) in &err {
-        assert!(e.abs() < 0.24, "front error {e} at T = {t}");
-    }
-    // the same in non-dimensional form at Martin & Moyce's own column size
-    let (small, g0, g1) = dam_break_2d(0.05715);
-    assert_eq!(g0, g1);
-    for &(t, _) in MARTIN_MOYCE_FRONT.iter() {
-        let (z_big, z_small) = (interp(&hist, t), interp(&small, t));
-        eprintln!("T = {t}: Z(a = 0.05715) {z_small:.3}, Z(a = 0.146) {z_big:.3}");
-        assert!(
-            ((z_small - z_big) / z_big).abs() < 0.03,
-            "T = {t}: Z {z_small} vs {z_big}"
-        );
-    }
+    crate::common::on_one_thread(|| {
+        let (hist, f0, f1) = dam_break_2d(0.146);
+        assert_eq!(f0, f1, "particle count changed");
+        let err = errors(&hist);
+        let mean = err.iter().map(|e| e.1.abs()).sum::<f64>() / err.len() as f64;
+        for (t, e) in &err {
+            eprintln!("T = {t:.2}: front error {:+.1} %", 100.0 * e);
+        }
+        eprintln!("mean |error| {:.2} %", 100.0 * mean);
+        // What the default scheme reaches today (README, "Validation status"): the front runs
+        // 1-22 % ahead of the experiment, mean 13.9 %, advancing late at the ideal (Ritter) speed
+        // 2 sqrt(g a) where the experiment is ~7 % slower; the target (mean 5 %, 8 % late)
+        // is not met. These bounds guard against regressions, not the target.
+        assert!(mean < 0.16, "mean front error {mean}");
+        for (t, e) in &err {
+            assert!(e.abs() < 0.24, "front error {e} at T = {t}");
+        }
+        // the same in non-dimensional form at Martin & Moyce's own column size
+        let (small, g0, g1) = dam_break_2d(0.05715);
+        assert_eq!(g0, g1);
+        for &(t, _) in MARTIN_MOYCE_FRONT.iter() {
+            let (z_big, z_small) = (interp(&hist, t), interp(&small, t));
+            eprintln!("T = {t}: Z(a = 0.05715) {z_small:.3}, Z(a = 0.146) {z_big:.3}");
+            assert!(
+                ((z_small - z_big) / z_big).abs() < 0.03,
+                "T = {t}: Z {z_small} vs {z_big}"
+            );
+        }
+    })
 }
 
 #[test]
 fn dam_break_3d_conserves_particles_and_matches_2d() {
-    let a = 0.05715;
-    let l0 = a / 12.0;
-    let case3 = presets::dam_break_dim(3, a, l0, 6.0 * l0);
-    let (h3, f0, f1) = front_history(simulation::<3>(&case3), a, 2.0);
-    assert_eq!(f0, f1, "particle count changed in 3D");
-    let case2 = presets::dam_break(a, l0);
-    let (h2, _, _) = front_history(simulation::<2>(&case2), a, 2.0);
-    for t in [0.5, 1.0, 1.5, 2.0] {
-        let (z3, z2) = (interp(&h3, t), interp(&h2, t));
-        eprintln!("T = {t}: Z 3D {z3:.3}, 2D {z2:.3}");
-        assert!(
-            ((z3 - z2) / z2).abs() < 0.10,
-            "T = {t}: 3D front {z3} vs 2D {z2}"
-        );
-    }
+    crate::common::on_one_thread(|| {
+        let a = 0.05715;
+        let l0 = a / 12.0;
+        let case3 = presets::dam_break_dim(3, a, l0, 6.0 * l0);
+        let (h3, f0, f1) = front_history(simulation::<3>(&case3), a, 2.0);
+        assert_eq!(f0, f1, "particle count changed in 3D");
+        let case2 = presets::dam_break(a, l0);
+        let (h2, _, _) = front_history(simulation::<2>(&case2), a, 2.0);
+        for t in [0.5, 1.0, 1.5, 2.0] {
+            let (z3, z2) = (interp(&h3, t), interp(&h2, t));
+            eprintln!("T = {t}: Z 3D {z3:.3}, 2D {z2:.3}");
+            assert!(
+                ((z3 - z2) / z2).abs() < 0.10,
+                "T = {t}: 3D front {z3} vs 2D {z2}"
+            );
+        }
+    })
 }

@@ -33,102 +33,106 @@ fn paddle_case() -> Case {
 
 #[test]
 fn piston_wave_at_the_first_gauge_matches_the_theory() {
-    let case = paddle_case();
-    let expected = ExpectedWave::of(&case).unwrap();
-    let mut sim = simulation::<2>(&case);
-    let fluid0 = fluid_count(&sim);
-    let mut still_speed = 0.0f64;
-    let x = 0.61;
-    let records = gauge_records(
-        &mut sim,
-        case.depth(),
-        case.end_time,
-        0.002,
-        &[[x, 0.0]],
-        |s| {
-            if s.time <= 0.2 + 1e-9 {
-                still_speed = still_speed.max(s.max_speed());
-            }
-        },
-    );
-    assert!(
-        still_speed < 0.01,
-        "before the piston moves the tank is still: max speed {still_speed} m/s"
-    );
-    assert_eq!(
-        fluid_count(&sim),
-        fluid0,
-        "fluid volume (particle count) is exact"
-    );
-    assert!(
-        inside_tank(&sim, case.tank.length),
-        "no fluid particle left the tank"
-    );
-    let rec = &records[0];
-    let (t, eta) = crest(rec).unwrap();
-    let t_theory = expected.crest_time(x);
-    let width = half_height_duration(rec).unwrap();
-    let w = expected.wave();
-    let width_theory = 2.0 * w.half_height_distance() / w.celerity();
-    eprintln!(
-        "gauge {x}: crest {eta:.5} m (H {SOLITARY_HEIGHT}) at {t:.4} s (theory {t_theory:.4}), \
+    crate::common::on_one_thread(|| {
+        let case = paddle_case();
+        let expected = ExpectedWave::of(&case).unwrap();
+        let mut sim = simulation::<2>(&case);
+        let fluid0 = fluid_count(&sim);
+        let mut still_speed = 0.0f64;
+        let x = 0.61;
+        let records = gauge_records(
+            &mut sim,
+            case.depth(),
+            case.end_time,
+            0.002,
+            &[[x, 0.0]],
+            |s| {
+                if s.time <= 0.2 + 1e-9 {
+                    still_speed = still_speed.max(s.max_speed());
+                }
+            },
+        );
+        assert!(
+            still_speed < 0.01,
+            "before the piston moves the tank is still: max speed {still_speed} m/s"
+        );
+        assert_eq!(
+            fluid_count(&sim),
+            fluid0,
+            "fluid volume (particle count) is exact"
+        );
+        assert!(
+            inside_tank(&sim, case.tank.length),
+            "no fluid particle left the tank"
+        );
+        let rec = &records[0];
+        let (t, eta) = crest(rec).unwrap();
+        let t_theory = expected.crest_time(x);
+        let width = half_height_duration(rec).unwrap();
+        let w = expected.wave();
+        let width_theory = 2.0 * w.half_height_distance() / w.celerity();
+        eprintln!(
+            "gauge {x}: crest {eta:.5} m (H {SOLITARY_HEIGHT}) at {t:.4} s (theory {t_theory:.4}), \
          half-height duration {width:.4} s (theory {width_theory:.4})"
-    );
-    // measured: crest -7.3 %, arrival +0.006 s, half-height duration +8.2 %
-    assert!(
-        (eta - SOLITARY_HEIGHT).abs() < 0.10 * SOLITARY_HEIGHT,
-        "crest {eta} within 10 % of H (issue target 6 %)"
-    );
-    assert!(
-        (t - t_theory).abs() < 0.03,
-        "crest arrival {t} vs {t_theory} within 0.03 s"
-    );
-    assert!(
-        (width / width_theory - 1.0).abs() < 0.10,
-        "half-height duration {width} vs {width_theory} within 10 %"
-    );
+        );
+        // measured: crest -7.3 %, arrival +0.006 s, half-height duration +8.2 %
+        assert!(
+            (eta - SOLITARY_HEIGHT).abs() < 0.10 * SOLITARY_HEIGHT,
+            "crest {eta} within 10 % of H (issue target 6 %)"
+        );
+        assert!(
+            (t - t_theory).abs() < 0.03,
+            "crest arrival {t} vs {t_theory} within 0.03 s"
+        );
+        assert!(
+            (width / width_theory - 1.0).abs() < 0.10,
+            "half-height duration {width} vs {width_theory} within 10 %"
+        );
+    })
 }
 
 #[test]
 fn solitary_initial_condition_propagates_with_its_height_and_speed() {
-    let case = initial_wave_case(L0);
-    let length = case.tank.length;
-    let expected = ExpectedWave::of(&case).unwrap();
-    let c = expected.wave().celerity();
-    // stations 0.2 m and 0.7 m ahead of the initial crest: the first one past the initial
-    // adjustment of the particles to the theory's surface
-    let (x1, x2) = (0.8, 1.3);
-    let end = expected.crest_time(x2) + 0.15;
-    let mut sim = simulation::<2>(&case);
-    let fluid0 = fluid_count(&sim);
-    let records = gauge_records(
-        &mut sim,
-        case.depth(),
-        end,
-        0.002,
-        &[[x1, 0.0], [x2, 0.0]],
-        |_| {},
-    );
-    assert_eq!(fluid_count(&sim), fluid0);
-    assert!(inside_tank(&sim, length));
-    let (t1, h1) = crest(&records[0]).unwrap();
-    let (t2, h2) = crest(&records[1]).unwrap();
-    let speed = (x2 - x1) / (t2 - t1);
-    eprintln!(
-        "crest {h1:.5} m at {x1} m ({t1:.4} s), {h2:.5} m at {x2} m ({t2:.4} s); \
-         speed {speed:.4} m/s (theory {c:.4})"
-    );
-    // measured: crest -0.8 % at 0.8 m and -4.7 % at 1.3 m, speed +0.9 %
-    for h in [h1, h2] {
-        assert!(
-            (h - SOLITARY_HEIGHT).abs() < 0.05 * SOLITARY_HEIGHT,
-            "crest {h} within 5 % of H"
+    crate::common::on_one_thread(|| {
+        let case = initial_wave_case(L0);
+        let length = case.tank.length;
+        let expected = ExpectedWave::of(&case).unwrap();
+        let c = expected.wave().celerity();
+        // stations 0.2 m and 0.7 m ahead of the initial crest: the first one past the initial
+        // adjustment of the particles to the theory's surface
+        let (x1, x2) = (0.8, 1.3);
+        let end = expected.crest_time(x2) + 0.15;
+        let mut sim = simulation::<2>(&case);
+        let fluid0 = fluid_count(&sim);
+        let records = gauge_records(
+            &mut sim,
+            case.depth(),
+            end,
+            0.002,
+            &[[x1, 0.0], [x2, 0.0]],
+            |_| {},
         );
-    }
-    assert!(
-        (speed / c - 1.0).abs() < 0.03,
-        "speed {speed} vs {c} within 3 %"
-    );
+        assert_eq!(fluid_count(&sim), fluid0);
+        assert!(inside_tank(&sim, length));
+        let (t1, h1) = crest(&records[0]).unwrap();
+        let (t2, h2) = crest(&records[1]).unwrap();
+        let speed = (x2 - x1) / (t2 - t1);
+        eprintln!(
+            "crest {h1:.5} m at {x1} m ({t1:.4} s), {h2:.5} m at {x2} m ({t2:.4} s); \
+         speed {speed:.4} m/s (theory {c:.4})"
+        );
+        // measured: crest -0.8 % at 0.8 m and -4.7 % at 1.3 m, speed +0.9 %
+        for h in [h1, h2] {
+            assert!(
+                (h - SOLITARY_HEIGHT).abs() < 0.05 * SOLITARY_HEIGHT,
+                "crest {h} within 5 % of H"
+            );
+        }
+        assert!(
+            (speed / c - 1.0).abs() < 0.03,
+            "speed {speed} vs {c} within 3 %"
+        );
+    })
 }
 
 /// Case 3 in a 1 m tank at l0 = 0.0114 m (10 layers over the depth), 2D and 3D (0.2 m wide).
@@ -147,34 +151,36 @@ fn coarse_case(dim: u8) -> Case {
 
 #[test]
 fn three_d_tank_centre_line_gauge_matches_2d() {
-    let x = 0.61;
-    let mut crests = vec![];
-    for dim in [2u8, 3] {
-        let case = coarse_case(dim);
-        let station = [x, 0.5 * case.tank.width];
-        let depth = case.depth();
-        let end = case.end_time;
-        let rec = if dim == 2 {
-            let mut sim = simulation::<2>(&case);
-            let n0 = fluid_count(&sim);
-            let r = gauge_records(&mut sim, depth, end, 0.002, &[station], |_| {});
-            assert_eq!(fluid_count(&sim), n0);
-            r
-        } else {
-            let mut sim = simulation::<3>(&case);
-            let n0 = fluid_count(&sim);
-            let r = gauge_records(&mut sim, depth, end, 0.002, &[station], |_| {});
-            assert_eq!(fluid_count(&sim), n0, "3D: particles conserved");
-            r
-        };
-        crests.push(crest(&rec[0]).unwrap());
-    }
-    let ((t2, h2), (t3, h3)) = (crests[0], crests[1]);
-    eprintln!("crest at {x} m: 2D {h2:.5} m at {t2:.4} s, 3D {h3:.5} m at {t3:.4} s");
-    // measured: 3D 0.5 % below 2D, 0.012 s later
-    assert!(
-        (h3 / h2 - 1.0).abs() < 0.05,
-        "3D crest {h3} vs 2D {h2} within 5 %"
-    );
-    assert!((t3 - t2).abs() < 0.05, "3D crest time {t3} vs 2D {t2}");
+    crate::common::on_one_thread(|| {
+        let x = 0.61;
+        let mut crests = vec![];
+        for dim in [2u8, 3] {
+            let case = coarse_case(dim);
+            let station = [x, 0.5 * case.tank.width];
+            let depth = case.depth();
+            let end = case.end_time;
+            let rec = if dim == 2 {
+                let mut sim = simulation::<2>(&case);
+                let n0 = fluid_count(&sim);
+                let r = gauge_records(&mut sim, depth, end, 0.002, &[station], |_| {});
+                assert_eq!(fluid_count(&sim), n0);
+                r
+            } else {
+                let mut sim = simulation::<3>(&case);
+                let n0 = fluid_count(&sim);
+                let r = gauge_records(&mut sim, depth, end, 0.002, &[station], |_| {});
+                assert_eq!(fluid_count(&sim), n0, "3D: particles conserved");
+                r
+            };
+            crests.push(crest(&rec[0]).unwrap());
+        }
+        let ((t2, h2), (t3, h3)) = (crests[0], crests[1]);
+        eprintln!("crest at {x} m: 2D {h2:.5} m at {t2:.4} s, 3D {h3:.5} m at {t3:.4} s");
+        // measured: 3D 0.5 % below 2D, 0.012 s later
+        assert!(
+            (h3 / h2 - 1.0).abs() < 0.05,
+            "3D crest {h3} vs 2D {h2} within 5 %"
+        );
+        assert!((t3 - t2).abs() < 0.05, "3D crest time {t3} vs 2D {t2}");
+    })
 }

@@ -97,59 +97,61 @@ fn event(events: &[(String, f64)], name: &str) -> f64 {
 
 #[test]
 fn solitary_wave_on_the_plate_forces_and_stages() {
-    let case = plate_case();
-    let mut sim = simulation::<2>(&case);
-    let fluid0 = fluid_count(&sim);
-    let (rows, events) = run_plate(&case, &mut sim);
-    assert_eq!(fluid_count(&sim), fluid0, "particle count constant");
-    eprintln!("events: {events:#?}");
+    crate::common::on_one_thread(|| {
+        let case = plate_case();
+        let mut sim = simulation::<2>(&case);
+        let fluid0 = fluid_count(&sim);
+        let (rows, events) = run_plate(&case, &mut sim);
+        assert_eq!(fluid_count(&sim), fluid0, "particle count constant");
+        eprintln!("events: {events:#?}");
 
-    let t0 = PLATE_PAPER_TIMES[0];
-    let contact = event(&events, "first_contact_s");
-    let top_wet = events.iter().find(|e| e.0 == "top_wet_s").map(|e| e.1);
-    let fz_max = event(&events, "fz_max_N_per_m");
-    let fz_max_t = event(&events, "fz_max_time_s");
-    let fz_reaction = event(&events, "fz_reaction_at_fz_max_N_per_m");
-    // the measurements of `mps validate` (src/validate/plate.rs)
-    let before = force_before_contact(&rows, contact);
-    let drop = top_wet.map(|tw| fall_after_top_wet(&rows, tw));
-    let ratio = fz_reaction / fz_max;
-    eprintln!(
-        "first contact {contact:.3} s (paper t0 {t0}), top wet {top_wet:?} s, \
+        let t0 = PLATE_PAPER_TIMES[0];
+        let contact = event(&events, "first_contact_s");
+        let top_wet = events.iter().find(|e| e.0 == "top_wet_s").map(|e| e.1);
+        let fz_max = event(&events, "fz_max_N_per_m");
+        let fz_max_t = event(&events, "fz_max_time_s");
+        let fz_reaction = event(&events, "fz_reaction_at_fz_max_N_per_m");
+        // the measurements of `mps validate` (src/validate/plate.rs)
+        let before = force_before_contact(&rows, contact);
+        let drop = top_wet.map(|tw| fall_after_top_wet(&rows, tw));
+        let ratio = fz_reaction / fz_max;
+        eprintln!(
+            "first contact {contact:.3} s (paper t0 {t0}), top wet {top_wet:?} s, \
          Fz max {fz_max:.2} N/m at {fz_max_t:.3} s (reaction form {fz_reaction:.2}, ratio \
          {ratio:.3}), |F| before contact {before:.3} N/m, fall after top wet {drop:?} N/m"
-    );
-    assert!(
-        before < BEFORE_CONTACT * fz_max,
-        "force before first contact {before} below {BEFORE_CONTACT} of the peak {fz_max}"
-    );
-    assert!(
-        (contact - t0).abs() < 0.05,
-        "first contact {contact} within 0.05 s of t0 = {t0}"
-    );
-    assert!(
-        fz_max > 0.0 && fz_max_t > contact,
-        "Fz rises after contact to a positive maximum"
-    );
-    if let (Some(tw), Some(drop)) = (top_wet, drop) {
-        assert!(
-            drop >= 0.3 * fz_max,
-            "after top_wet ({tw} s) Fz falls by {drop}, at least 30 % of its maximum {fz_max}, \
-             within 0.1 s"
         );
-    }
-    assert!(
-        (ratio - 1.0).abs() < REACTION_AGREEMENT,
-        "reaction form {fz_reaction} / pressure integration {fz_max} at the peak = {ratio}, \
+        assert!(
+            before < BEFORE_CONTACT * fz_max,
+            "force before first contact {before} below {BEFORE_CONTACT} of the peak {fz_max}"
+        );
+        assert!(
+            (contact - t0).abs() < 0.05,
+            "first contact {contact} within 0.05 s of t0 = {t0}"
+        );
+        assert!(
+            fz_max > 0.0 && fz_max_t > contact,
+            "Fz rises after contact to a positive maximum"
+        );
+        if let (Some(tw), Some(drop)) = (top_wet, drop) {
+            assert!(
+                drop >= 0.3 * fz_max,
+                "after top_wet ({tw} s) Fz falls by {drop}, at least 30 % of its maximum {fz_max}, \
+             within 0.1 s"
+            );
+        }
+        assert!(
+            (ratio - 1.0).abs() < REACTION_AGREEMENT,
+            "reaction form {fz_reaction} / pressure integration {fz_max} at the peak = {ratio}, \
          within {REACTION_AGREEMENT}"
-    );
-    // no fluid particle inside the plate
-    let p = &sim.particles;
-    let b = &case.solid[1];
-    let inside = (0..p.len()).filter(|&i| {
-        p.kind[i] == Kind::Fluid
-            && (0..2)
-                .all(|k| p.pos[i][k] > b.min[k] + 0.5 * L0 && p.pos[i][k] < b.max[k] - 0.5 * L0)
-    });
-    assert_eq!(inside.count(), 0, "fluid inside the plate");
+        );
+        // no fluid particle inside the plate
+        let p = &sim.particles;
+        let b = &case.solid[1];
+        let inside = (0..p.len()).filter(|&i| {
+            p.kind[i] == Kind::Fluid
+                && (0..2)
+                    .all(|k| p.pos[i][k] > b.min[k] + 0.5 * L0 && p.pos[i][k] < b.max[k] - 0.5 * L0)
+        });
+        assert_eq!(inside.count(), 0, "fluid inside the plate");
+    })
 }

@@ -151,73 +151,75 @@ fn stages(out: &Outcome, col: usize) -> (f64, f64, f64, Option<f64>) {
 
 #[test]
 fn three_d_plate_matches_2d_stages_and_measures_the_wetted_top() {
-    let c2 = case(2);
-    let c3 = case(3);
-    let started = std::time::Instant::now();
-    let two = run::<2>(&c2);
-    let three = run::<3>(&c3);
-    eprintln!(
-        "runs: {:.0} s; 3D fluid particles {}",
-        started.elapsed().as_secs_f64(),
-        three.fluid.0
-    );
-    for (dim, out) in [(2, &two), (3, &three)] {
-        assert!(
-            (out.end_time - END).abs() < 1e-9,
-            "{dim}D reaches {END} s: {}",
-            out.end_time
+    crate::common::on_one_thread(|| {
+        let c2 = case(2);
+        let c3 = case(3);
+        let started = std::time::Instant::now();
+        let two = run::<2>(&c2);
+        let three = run::<3>(&c3);
+        eprintln!(
+            "runs: {:.0} s; 3D fluid particles {}",
+            started.elapsed().as_secs_f64(),
+            three.fluid.0
         );
-        assert_eq!(out.fluid.0, out.fluid.1, "{dim}D: particle count constant");
-        assert_eq!(out.inside_plate, 0, "{dim}D: no fluid inside the plate");
-    }
-    // filtered Fz: 2D column 3 (N/m); 3D column 7 (N per metre of plate width)
-    let s2 = stages(&two, 3);
-    let s3 = stages(&three, 7);
-    let width = three
-        .event("force_plate", "width_m")
-        .expect("the plate's width");
-    eprintln!(
-        "2D: contact {:.3} s, Fz peak {:.2} N/m at {:.3} s, below half at {:?} s",
-        s2.0, s2.2, s2.1, s2.3
-    );
-    eprintln!(
-        "3D: contact {:.3} s, Fz peak {:.2} N/m ({:.3} N on {width:.3} m) at {:.3} s, below half at {:?} s; 3D/2D peak {:.3}",
-        s3.0,
-        s3.2,
-        s3.2 * width,
-        s3.1,
-        s3.3,
-        s3.2 / s2.2
-    );
-    assert!(s2.2 > 0.0 && s3.2 > 0.0, "Fz rises after contact");
-    assert!(
-        (s3.0 - s2.0).abs() < WITHIN,
-        "contact 3D {} vs 2D {} within {WITHIN} s",
-        s3.0,
-        s2.0
-    );
-    assert!(
-        (s3.1 - s2.1).abs() < WITHIN,
-        "Fz peak 3D {} vs 2D {} within {WITHIN} s",
-        s3.1,
-        s2.1
-    );
-    let (d2, d3) = (s2.3.expect("2D Fz drops"), s3.3.expect("3D Fz drops"));
-    assert!(
-        (d3 - d2).abs() < WITHIN,
-        "Fz drop 3D {d3} vs 2D {d2} within {WITHIN} s"
-    );
-    // the wetted top (3D only)
-    let (_, wet, ev) = three.probe("wetted_top");
-    let max = wet.iter().map(|r| r.1[0]).fold(0.0, f64::max);
-    eprintln!("wetted top: max fraction {max:.3}, events {ev:?}");
-    for r in wet {
-        for &v in &r.1 {
-            assert!((0.0..=1.0).contains(&v), "fraction {v} at {}", r.0);
+        for (dim, out) in [(2, &two), (3, &three)] {
+            assert!(
+                (out.end_time - END).abs() < 1e-9,
+                "{dim}D reaches {END} s: {}",
+                out.end_time
+            );
+            assert_eq!(out.fluid.0, out.fluid.1, "{dim}D: particle count constant");
+            assert_eq!(out.inside_plate, 0, "{dim}D: no fluid inside the plate");
         }
-    }
-    assert!(
-        two.probes.iter().all(|p| p.0 != "wetted_top"),
-        "no wetted-top probe in 2D"
-    );
+        // filtered Fz: 2D column 3 (N/m); 3D column 7 (N per metre of plate width)
+        let s2 = stages(&two, 3);
+        let s3 = stages(&three, 7);
+        let width = three
+            .event("force_plate", "width_m")
+            .expect("the plate's width");
+        eprintln!(
+            "2D: contact {:.3} s, Fz peak {:.2} N/m at {:.3} s, below half at {:?} s",
+            s2.0, s2.2, s2.1, s2.3
+        );
+        eprintln!(
+            "3D: contact {:.3} s, Fz peak {:.2} N/m ({:.3} N on {width:.3} m) at {:.3} s, below half at {:?} s; 3D/2D peak {:.3}",
+            s3.0,
+            s3.2,
+            s3.2 * width,
+            s3.1,
+            s3.3,
+            s3.2 / s2.2
+        );
+        assert!(s2.2 > 0.0 && s3.2 > 0.0, "Fz rises after contact");
+        assert!(
+            (s3.0 - s2.0).abs() < WITHIN,
+            "contact 3D {} vs 2D {} within {WITHIN} s",
+            s3.0,
+            s2.0
+        );
+        assert!(
+            (s3.1 - s2.1).abs() < WITHIN,
+            "Fz peak 3D {} vs 2D {} within {WITHIN} s",
+            s3.1,
+            s2.1
+        );
+        let (d2, d3) = (s2.3.expect("2D Fz drops"), s3.3.expect("3D Fz drops"));
+        assert!(
+            (d3 - d2).abs() < WITHIN,
+            "Fz drop 3D {d3} vs 2D {d2} within {WITHIN} s"
+        );
+        // the wetted top (3D only)
+        let (_, wet, ev) = three.probe("wetted_top");
+        let max = wet.iter().map(|r| r.1[0]).fold(0.0, f64::max);
+        eprintln!("wetted top: max fraction {max:.3}, events {ev:?}");
+        for r in wet {
+            for &v in &r.1 {
+                assert!((0.0..=1.0).contains(&v), "fraction {v} at {}", r.0);
+            }
+        }
+        assert!(
+            two.probes.iter().all(|p| p.0 != "wetted_top"),
+            "no wetted-top probe in 2D"
+        );
+    })
 }

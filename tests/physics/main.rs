@@ -1,10 +1,10 @@
 //! The case-level physics tests (the cases of the specification, numbered as there: still water
 //! and its sloshing mode, the dam break, solitary waves, the plate in 2D and in 3D) in one test
 //! binary, so that the test harness runs them side by side: as many at once as the machine has
-//! cores (in name order, so the long still-water run starts first), sharing the global thread
-//! pool. (A one-thread global pool was tried and made it slower: the side-by-side tests then
-//! queue on its single worker.) Results do not depend on the thread count
-//! (`tests/determinism.rs`).
+//! cores (in name order, so the long still-water run starts first), each on a one-thread pool
+//! of its own (`common::on_one_thread`). (A one-thread *global* pool made it slower: the
+//! side-by-side tests then queued on its single worker.) Results do not depend on the thread
+//! count (`tests/determinism.rs`).
 
 #[path = "../common/mod.rs"]
 mod common;

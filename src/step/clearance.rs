@@ -1,0 +1,145 @@
+//! Wall clearance (method.md section 9, no fluid particle passes through a solid): after the
+//! step's last move, a fluid particle nearer than `wall_clearance` l0 to the face of its
+//! nearest wall particle (measured along that particle's face normal) is put back at that
+//! distance, and its velocity towards the wall, relative to the wall, is reversed with the
+//! collision model's restitution.
+//!
+//! The wall is one particle layer: a particle over the gap between two wall particles is half a
+//! spacing from each, so the collision model (pairs nearer than 0.5 l0) does not see it, and at
+//! a free surface the pressure, near zero, does not hold it off either. At rest a fluid
+//! particle is l0 from the wall layer, so the clearance only acts on a particle already
+//! pressed into the wall (the water draining down a piston's face at the end of its stroke
+//! took one particle through the wall layer at l0 = 2 mm).
+
+use crate::dim::{self, Vector};
+use crate::neighbours::NeighbourList;
+use crate::particles::{Kind, Particles};
+use rayon::prelude::*;
+
+/// One particle put back: index, new position, new velocity.
+type Moved<const D: usize> = (usize, Vector<D>, Vector<D>);
+
+/// Keep every fluid particle at least `clearance` l0 off the wall faces; returns how many were
+/// put back.
+pub fn keep_clear<const D: usize>(
+    nb: &NeighbourList,
+    p: &mut Particles<D>,
+    clearance: f64,
+    restitution: f64,
+    l0: f64,
+) -> usize {
+    let min = clearance * l0;
+    let pr: &Particles<D> = p;
+    let moved: Vec<Moved<D>> = (0..pr.len())
+        .into_par_iter()
+        .with_min_len(512)
+        .filter_map(|i| {
+            if pr.kind[i] != Kind::Fluid {
+                return None;
+            }
+            // the nearest wall particle (the first of equals, in the list's order)
+            let mut nearest: Option<(usize, f64)> = None;
+            for q in nb.range(i) {
+                let j = nb.j[q] as usize;
+                if pr.kind[j] != Kind::Wall {
+                    continue;
+                }
+                let r2 = dim::norm2(&dim::sub(&pr.pos[i], &pr.pos[j]));
+                if nearest.is_none_or(|(_, best)| r2 < best) {
+                    nearest = Some((j, r2));
+                }
+            }
+            let (j, _) = nearest?;
+            let len = dim::norm(&pr.normal[j]);
+            if len == 0.0 {
+                return None;
+            }
+            // out of the wall, into the fluid
+            let out = dim::scale(&pr.normal[j], -1.0 / len);
+            let gap = dim::dot(&dim::sub(&pr.pos[i], &pr.pos[j]), &out);
+            // beyond the wall layer by more than a spacing is not a particle over the layer's
+            // gap: left to the guard
+            if gap >= min || gap < -l0 {
+                return None;
+            }
+            let mut x = pr.pos[i];
+            dim::axpy(&mut x, min - gap, &out);
+            let mut v = pr.vel[i];
+            let vn = dim::dot(&dim::sub(&v, &pr.vel[j]), &out);
+            if vn < 0.0 {
+                dim::axpy(&mut v, -(1.0 + restitution) * vn, &out);
+            }
+            Some((i, x, v))
+        })
+        .collect();
+    for &(i, x, v) in &moved {
+        p.pos[i] = x;
+        p.vel[i] = v;
+    }
+    moved.len()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A floor: a wall row at z = -l0/2 (normal down, into the wall) over a dummy row, and one
+    /// fluid particle above the gap between two wall particles at `gap`, moving with `vel`.
+    fn floor(gap: f64, vel: [f64; 2], wall_vel: [f64; 2]) -> (Particles<2>, NeighbourList) {
+        let l0 = 1.0;
+        let mut p = Particles::<2>::default();
+        for k in -5..=5 {
+            let x = k as f64 * l0;
+            p.push([x, -0.5 * l0], Kind::Wall, 0, [0.0, 1.0]);
+            p.push([x, -1.5 * l0], Kind::Dummy, 0, [0.0, 1.0]);
+        }
+        for v in p.vel.iter_mut() {
+            *v = wall_vel;
+        }
+        // normals point into the wall: down
+        for n in p.normal.iter_mut() {
+            *n = [0.0, -1.0];
+        }
+        p.push([0.5 * l0, -0.5 * l0 + gap], Kind::Fluid, -1, [0.0; 2]);
+        let last = p.len() - 1;
+        p.vel[last] = vel;
+        let mut nb = NeighbourList::new(2.1 * l0);
+        nb.rebuild(&p.pos);
+        (p, nb)
+    }
+
+    #[test]
+    fn a_particle_pressed_into_the_gap_is_put_back_and_bounces() {
+        let (mut p, nb) = floor(0.1, [0.3, -1.0], [0.0, 0.0]);
+        assert_eq!(keep_clear(&nb, &mut p, 0.5, 0.2, 1.0), 1);
+        let i = p.len() - 1;
+        // half a spacing above the wall layer's centres, straight up from where it was
+        assert!((p.pos[i][1] - 0.0).abs() < 1e-12, "{:?}", p.pos[i]);
+        assert!((p.pos[i][0] - 0.5).abs() < 1e-12);
+        // the approach reversed with restitution 0.2, the tangential velocity kept
+        assert!((p.vel[i][1] - 0.2).abs() < 1e-12, "{:?}", p.vel[i]);
+        assert!((p.vel[i][0] - 0.3).abs() < 1e-12);
+        // a particle inside the clearance but leaving the wall keeps its velocity
+        let (mut p, nb) = floor(0.3, [0.0, 0.4], [0.0, 0.0]);
+        keep_clear(&nb, &mut p, 0.5, 0.2, 1.0);
+        assert_eq!(p.vel[p.len() - 1], [0.0, 0.4]);
+    }
+
+    #[test]
+    fn the_approach_is_relative_to_a_moving_wall() {
+        // the wall rises at 1 m/s, the particle at 0.5 m/s: it approaches at 0.5 m/s
+        let (mut p, nb) = floor(0.2, [0.0, 0.5], [0.0, 1.0]);
+        keep_clear(&nb, &mut p, 0.5, 0.0, 1.0);
+        assert!((p.vel[p.len() - 1][1] - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_particle_at_rest_on_the_wall_or_deep_inside_is_left_alone() {
+        for gap in [1.0, 0.6, -1.2] {
+            let (mut p, nb) = floor(gap, [0.0, -1.0], [0.0, 0.0]);
+            let before = (p.pos.clone(), p.vel.clone());
+            assert_eq!(keep_clear(&nb, &mut p, 0.5, 0.2, 1.0), 0, "gap {gap}");
+            assert_eq!((p.pos, p.vel), before);
+        }
+    }
+}
