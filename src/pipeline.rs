@@ -389,6 +389,8 @@ impl<const D: usize> Simulation<D> {
                 m.collision.wall_clearance,
                 m.collision.restitution,
                 self.l0,
+                &mut self.buf_a,
+                &mut self.buf_b,
             );
         }
         laps.lap(&mut self.timing, Stage::Correction);

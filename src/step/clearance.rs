@@ -16,26 +16,31 @@ use crate::neighbours::NeighbourList;
 use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 
-/// One particle put back: index, new position, new velocity.
-type Moved<const D: usize> = (usize, Vector<D>, Vector<D>);
-
 /// Keep every fluid particle at least `clearance` l0 off the wall faces; returns how many were
-/// put back.
+/// put back. `dx` and `dv` are scratch buffers (the moves and velocity changes).
 pub fn keep_clear<const D: usize>(
     nb: &NeighbourList,
     p: &mut Particles<D>,
     clearance: f64,
     restitution: f64,
     l0: f64,
+    dx: &mut Vec<Vector<D>>,
+    dv: &mut Vec<Vector<D>>,
 ) -> usize {
     let min = clearance * l0;
+    dx.resize(p.len(), [0.0; D]);
+    dv.resize(p.len(), [0.0; D]);
     let pr: &Particles<D> = p;
-    let moved: Vec<Moved<D>> = (0..pr.len())
-        .into_par_iter()
+    let moved: usize = dx
+        .par_iter_mut()
+        .zip(dv.par_iter_mut())
+        .enumerate()
         .with_min_len(512)
-        .filter_map(|i| {
+        .map(|(i, (dxi, dvi))| {
+            *dxi = [0.0; D];
+            *dvi = [0.0; D];
             if pr.kind[i] != Kind::Fluid {
-                return None;
+                return 0;
             }
             // the nearest wall particle (the first of equals, in the list's order)
             let mut nearest: Option<(usize, f64)> = None;
@@ -49,10 +54,10 @@ pub fn keep_clear<const D: usize>(
                     nearest = Some((j, r2));
                 }
             }
-            let (j, _) = nearest?;
+            let Some((j, _)) = nearest else { return 0 };
             let len = dim::norm(&pr.normal[j]);
             if len == 0.0 {
-                return None;
+                return 0;
             }
             // out of the wall, into the fluid
             let out = dim::scale(&pr.normal[j], -1.0 / len);
@@ -60,23 +65,31 @@ pub fn keep_clear<const D: usize>(
             // beyond the wall layer by more than a spacing is not a particle over the layer's
             // gap: left to the guard
             if gap >= min || gap < -l0 {
-                return None;
+                return 0;
             }
-            let mut x = pr.pos[i];
-            dim::axpy(&mut x, min - gap, &out);
-            let mut v = pr.vel[i];
-            let vn = dim::dot(&dim::sub(&v, &pr.vel[j]), &out);
+            *dxi = dim::scale(&out, min - gap);
+            let vn = dim::dot(&dim::sub(&pr.vel[i], &pr.vel[j]), &out);
             if vn < 0.0 {
-                dim::axpy(&mut v, -(1.0 + restitution) * vn, &out);
+                *dvi = dim::scale(&out, -(1.0 + restitution) * vn);
             }
-            Some((i, x, v))
+            1
         })
-        .collect();
-    for &(i, x, v) in &moved {
-        p.pos[i] = x;
-        p.vel[i] = v;
+        .sum();
+    if moved > 0 {
+        p.pos
+            .par_iter_mut()
+            .zip(p.vel.par_iter_mut())
+            .zip(dx.par_iter().zip(dv.par_iter()))
+            .with_min_len(512)
+            .for_each(|((x, v), (dxi, dvi))| {
+                // only the particles put back: the others keep their bits
+                if *dxi != [0.0; D] {
+                    dim::axpy(x, 1.0, dxi);
+                    dim::axpy(v, 1.0, dvi);
+                }
+            });
     }
-    moved.len()
+    moved
 }
 
 #[cfg(test)]
@@ -111,7 +124,10 @@ mod tests {
     #[test]
     fn a_particle_pressed_into_the_gap_is_put_back_and_bounces() {
         let (mut p, nb) = floor(0.1, [0.3, -1.0], [0.0, 0.0]);
-        assert_eq!(keep_clear(&nb, &mut p, 0.5, 0.2, 1.0), 1);
+        assert_eq!(
+            keep_clear(&nb, &mut p, 0.5, 0.2, 1.0, &mut vec![], &mut vec![]),
+            1
+        );
         let i = p.len() - 1;
         // half a spacing above the wall layer's centres, straight up from where it was
         assert!((p.pos[i][1] - 0.0).abs() < 1e-12, "{:?}", p.pos[i]);
@@ -121,7 +137,7 @@ mod tests {
         assert!((p.vel[i][0] - 0.3).abs() < 1e-12);
         // a particle inside the clearance but leaving the wall keeps its velocity
         let (mut p, nb) = floor(0.3, [0.0, 0.4], [0.0, 0.0]);
-        keep_clear(&nb, &mut p, 0.5, 0.2, 1.0);
+        keep_clear(&nb, &mut p, 0.5, 0.2, 1.0, &mut vec![], &mut vec![]);
         assert_eq!(p.vel[p.len() - 1], [0.0, 0.4]);
     }
 
@@ -129,7 +145,7 @@ mod tests {
     fn the_approach_is_relative_to_a_moving_wall() {
         // the wall rises at 1 m/s, the particle at 0.5 m/s: it approaches at 0.5 m/s
         let (mut p, nb) = floor(0.2, [0.0, 0.5], [0.0, 1.0]);
-        keep_clear(&nb, &mut p, 0.5, 0.0, 1.0);
+        keep_clear(&nb, &mut p, 0.5, 0.0, 1.0, &mut vec![], &mut vec![]);
         assert!((p.vel[p.len() - 1][1] - 1.0).abs() < 1e-12);
     }
 
@@ -138,7 +154,11 @@ mod tests {
         for gap in [1.0, 0.6, -1.2] {
             let (mut p, nb) = floor(gap, [0.0, -1.0], [0.0, 0.0]);
             let before = (p.pos.clone(), p.vel.clone());
-            assert_eq!(keep_clear(&nb, &mut p, 0.5, 0.2, 1.0), 0, "gap {gap}");
+            assert_eq!(
+                keep_clear(&nb, &mut p, 0.5, 0.2, 1.0, &mut vec![], &mut vec![]),
+                0,
+                "gap {gap}"
+            );
             assert_eq!((p.pos, p.vel), before);
         }
     }
