@@ -38,7 +38,7 @@ fn kernels(c: &mut Criterion) {
         rho: sim.rho,
         dt,
         gravity: sim.gravity,
-        clamped_bodies: &[],
+        fixed_blocks: &[],
     };
     let mut system = sim.pressure.clone();
     g.bench_function("assembly", |b| {

@@ -70,3 +70,13 @@ impl<const D: usize> Particles<D> {
         self.kind.iter().filter(|&&k| k == kind).count()
     }
 }
+
+/// Unit inward normals of the faces a solid particle lies on: one per nonzero component of its
+/// stored normal (the builder stores the sum of the faces' unit normals).
+pub fn faces<const D: usize>(normal: &Vector<D>) -> impl Iterator<Item = Vector<D>> + '_ {
+    (0..D).filter(|&k| normal[k] != 0.0).map(move |k| {
+        let mut n = [0.0; D];
+        n[k] = normal[k].signum();
+        n
+    })
+}

@@ -63,9 +63,10 @@ pub struct Simulation<const D: usize> {
     pub guard: Guard<D>,
     /// The report of the last pressure solve.
     pub last_solve: SolveReport,
-    /// By body id: a fixed block (not the tank) whose negative pressures are clamped
-    /// (`method.clamp_wall_pressure`).
-    clamped_bodies: Vec<bool>,
+    /// By body id: a fixed block (not the tank), clear of the still water and struck by the
+    /// waves: its negative pressures are clamped (`method.clamp_wall_pressure`) and its edges
+    /// and corners see the water's gap outside their faces (src/step/pressure.rs).
+    fixed_blocks: Vec<bool>,
     reorder: Reorder,
     buf_a: Vec<Vector<D>>,
     /// Velocity gradients of the filter and of the shifting's velocity correction.
@@ -95,7 +96,7 @@ impl<const D: usize> Simulation<D> {
         }
         // fixed blocks lie clear of the still water (validation); the tank and the moving
         // blocks (pistons) are walls at the waterline and keep its suction
-        let clamped_bodies = motions
+        let fixed_blocks = motions
             .iter()
             .enumerate()
             .map(|(b, m)| b > 0 && matches!(m, MotionLaw::Fixed))
@@ -139,7 +140,7 @@ impl<const D: usize> Simulation<D> {
             guard,
             last_solve: SolveReport::default(),
             method,
-            clamped_bodies,
+            fixed_blocks,
             reorder: Reorder::default(),
             buf_a: vec![],
             vel_grad: vec![],
@@ -315,13 +316,13 @@ impl<const D: usize> Simulation<D> {
                 rho: self.rho,
                 dt,
                 gravity: self.gravity,
-                clamped_bodies: &self.clamped_bodies,
+                fixed_blocks: &self.fixed_blocks,
             },
         );
         laps.lap(&mut self.timing, Stage::Assembly);
         let solved = self
             .pressure
-            .solve_system(&mut self.particles, m, &self.clamped_bodies);
+            .solve_system(&mut self.particles, m, &self.fixed_blocks);
         laps.lap(&mut self.timing, Stage::Solve);
         let report = match solved {
             Ok(r) => r,

@@ -69,12 +69,14 @@ fn mutation() -> impl Strategy<Value = Mutation> {
 
 fn apply(text: &str, m: &Mutation) -> Vec<u8> {
     let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
-    let n = lines.len().max(1);
+    if lines.is_empty() {
+        // every line deleted by earlier mutations: the mutations below work on one empty line
+        lines.push(String::new());
+    }
+    let n = lines.len();
     match m {
         Mutation::DeleteLine(l) => {
-            if !lines.is_empty() {
-                lines.remove(l % n);
-            }
+            lines.remove(l % n);
         }
         Mutation::ReplaceValue(l, v) => {
             let line = &mut lines[l % n];

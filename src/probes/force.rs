@@ -8,12 +8,19 @@
 //!   body: positive pressure pushes the body) and dS = l0^(D-1). A corner particle (two faces in
 //!   2D; an edge or vertex particle in 3D) counts once for each of its faces, so each face of a
 //!   block is covered by exactly as many particles as it is long in l0: a closed body under a
-//!   uniform pressure feels exactly zero. The wall particles sit half a layer inside the body's
-//!   surface; the pressure of a face is the particle's extrapolated to the face by the
-//!   hydrostatic part of the wall condition the solver uses (dP/dn = rho g.n):
-//!   P_f = P_i - (l0 / 2) rho g.n_f, so a block held in still water feels exactly its buoyancy
-//!   rho g V (V the block as built), not rho g (V - one layer). A dry wall particle (no pressure:
-//!   no fluid within the Laplacian radius) contributes nothing.
+//!   uniform pressure feels exactly zero. The face lies between the wall particle (half a layer
+//!   inside the body) and the fluid in front of it (about half a layer outside); P_f is the
+//!   linear interpolation there, the mean of two extrapolations to the face by the hydrostatic
+//!   gradient: the wall particle's own, P_i - (l0 / 2) rho g.n_f, and the fluid's, the kernel-
+//!   weighted mean of P_j + rho g.(r_f - r_j) over the fluid neighbours in front of the face
+//!   (not below zero: the solver holds no tension). A block held in still water feels exactly its
+//!   buoyancy rho g V (V the block as built). A face with no fluid in front of it is dry and
+//!   contributes nothing. Why both sides: the wall particle's pressure is the solver's
+//!   extrapolation of the wall condition (src/step/pressure.rs), and under an impact it lags the
+//!   water touching the plate (at l0 = 4 mm, water at 150 Pa under the plate beside wall
+//!   particles at 10 Pa: the wall condition's (rho/dt) U.n term for water moving off the wall at
+//!   5 mm/s); alone it read the impulse of case 4's impact 20 % below the reaction form at
+//!   l0 = 4 mm and 11 % below at 2 mm; the interpolated face pressure is within 3 % of it at 4 mm.
 //! - **Reaction** ([`reaction_force`]): the momentum the fluid exchanges with the body's
 //!   particles in the pressure-gradient sum of the correction step: for every fluid particle i
 //!   with body neighbours, the body part of its gradient times the particle volume l0^D, summed:
@@ -35,6 +42,7 @@ use crate::dim::{self, Vector};
 use crate::method::GradientKind;
 use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
+pub use crate::particles::faces;
 use crate::particles::{Kind, Particles};
 
 /// Which pair term of the pressure gradient the reaction form sums over the body neighbours.
@@ -46,32 +54,77 @@ pub enum ReactionForm {
     Difference,
 }
 
-/// Unit inward normals of the faces a solid particle lies on: one per nonzero component of its
-/// stored normal (the builder stores the sum of the faces' unit normals).
-pub fn faces<const D: usize>(normal: &Vector<D>) -> impl Iterator<Item = Vector<D>> + '_ {
-    (0..D).filter(|&k| normal[k] != 0.0).map(move |k| {
-        let mut n = [0.0; D];
-        n[k] = normal[k].signum();
-        n
-    })
+/// The fluid beside a wall particle, for the face pressure: the neighbour list and the kernel of
+/// the gradient (its radius), both of the step the sample follows.
+#[derive(Clone, Copy)]
+pub struct FluidSide<'a, const D: usize> {
+    pub ops: &'a Operators<D>,
+    pub nb: &'a NeighbourList,
+}
+
+/// Pressure at the face of wall particle `i` with unit inward normal `n`, extrapolated from the
+/// fluid in front of it: the kernel-weighted mean of P_j + rho g.(r_f - r_j) over the fluid
+/// neighbours j with (r_j - r_i).n < 0, r_f = r_i - (l0 / 2) n the face point; None where no
+/// fluid is in front of the face (a dry face).
+fn fluid_face_pressure<const D: usize>(
+    p: &Particles<D>,
+    side: &FluidSide<'_, D>,
+    i: usize,
+    n: &Vector<D>,
+    rho_g: &Vector<D>,
+) -> Option<f64> {
+    let face = dim::sub(&p.pos[i], &dim::scale(n, 0.5 * side.ops.l0));
+    let (mut sw, mut sp) = (0.0, 0.0);
+    for q in side.nb.range(i) {
+        let j = side.nb.j[q] as usize;
+        if p.kind[j] != Kind::Fluid {
+            continue;
+        }
+        let rij = dim::sub(&p.pos[j], &p.pos[i]);
+        if dim::dot(&rij, n) >= 0.0 {
+            continue;
+        }
+        let w = side.ops.small.w(dim::norm(&rij));
+        if w > 0.0 {
+            sw += w;
+            sp += w * (p.pressure[j] + dim::dot(rho_g, &dim::sub(&face, &p.pos[j])));
+        }
+    }
+    (sw > 0.0).then(|| sp / sw)
 }
 
 /// Pressure-integration force on body `body` (its wall particles), with `rho_g` = rho times the
-/// gravity vector (for the half-layer extrapolation to the face; zero for none).
+/// gravity vector (for the extrapolations to the face; zero for none). With `fluid` the face
+/// pressure is the linear interpolation at the face between the wall particle (half a layer
+/// inside) and the fluid in front of it (about half a layer outside), the mean of the two
+/// extrapolations to the face, not below zero (the solver holds no tension), and a face with no
+/// fluid in front of it is dry; without it, the wall particle's own extrapolation (see the module
+/// doc).
 pub fn pressure_force<const D: usize>(
     p: &Particles<D>,
     body: i32,
     l0: f64,
     rho_g: &Vector<D>,
+    fluid: Option<FluidSide<'_, D>>,
 ) -> Vector<D> {
     let ds = l0.powi(D as i32 - 1);
     let mut f = [0.0; D];
     for i in 0..p.len() {
-        if p.body[i] != body || p.kind[i] != Kind::Wall || !p.carrier[i] || p.pressure[i] == 0.0 {
+        if p.body[i] != body || p.kind[i] != Kind::Wall || !p.carrier[i] {
+            continue;
+        }
+        if fluid.is_none() && p.pressure[i] == 0.0 {
             continue;
         }
         for n in faces(&p.normal[i]) {
-            let pf = p.pressure[i] - 0.5 * l0 * dim::dot(rho_g, &n);
+            let own = p.pressure[i] - 0.5 * l0 * dim::dot(rho_g, &n);
+            let pf = match &fluid {
+                None => own,
+                Some(side) => match fluid_face_pressure(p, side, i, &n, rho_g) {
+                    Some(outside) => (0.5 * (own + outside)).max(0.0),
+                    None => continue,
+                },
+            };
             dim::axpy(&mut f, pf * ds, &n);
         }
     }
@@ -334,7 +387,11 @@ impl<const D: usize> Probe<D> for BodyForce<D> {
         if D == 3 && self.width.is_none() {
             self.width = self.body_width(p, ctx.l0);
         }
-        let f = pressure_force(p, self.body, ctx.l0, &self.rho_g);
+        let side = ctx.sim.map(|sim| FluidSide {
+            ops: &sim.ops,
+            nb: &sim.nb,
+        });
+        let f = pressure_force(p, self.body, ctx.l0, &self.rho_g, side);
         let mut r = [f64::NAN; D];
         if let Some(sim) = ctx.sim {
             r = reaction_force(
@@ -481,7 +538,7 @@ mod tests {
         for i in 0..p.len() {
             p.pressure[i] = 1234.5;
         }
-        let f = pressure_force(&p, 1, l0, &[0.0; D]);
+        let f = pressure_force(&p, 1, l0, &[0.0; D], None);
         let area = l0.powi(D as i32 - 1);
         assert!(dim::norm(&f) < 1e-9 * 1234.5 * area, "{f:?}");
         // still water, surface at h above the block: P = rho g (h - z) at the particles
@@ -489,7 +546,7 @@ mod tests {
         for i in 0..p.len() {
             p.pressure[i] = rho * g * (h - p.pos[i][D - 1]);
         }
-        let f = pressure_force(&p, 1, l0, &dim::scale(&dim::gravity::<D>(g), rho));
+        let f = pressure_force(&p, 1, l0, &dim::scale(&dim::gravity::<D>(g), rho), None);
         let volume: f64 = (0..D).map(|k| (hi[k] - lo[k]) as f64 * l0).product();
         let buoyancy = rho * g * volume;
         assert!(
@@ -501,7 +558,7 @@ mod tests {
             assert!(f[k].abs() < 1e-9 * buoyancy, "F{k} = {}", f[k]);
         }
         // without the face extrapolation the force would miss one layer of the volume
-        let raw = pressure_force(&p, 1, l0, &[0.0; D]);
+        let raw = pressure_force(&p, 1, l0, &[0.0; D], None);
         assert!(raw[D - 1] < 0.9 * buoyancy);
     }
 
@@ -517,6 +574,99 @@ mod tests {
         check_uniform_and_buoyancy::<3>([10, 12, 5], [30, 37, 8]);
     }
 
+    /// A 2D block of cells lo..hi under water: fluid on the lattice around it within `margin`
+    /// cells, every particle a pressure carrier; the neighbour list and operators at 2.1 l0.
+    fn submerged(
+        lo: [i64; 2],
+        hi: [i64; 2],
+        margin: i64,
+        l0: f64,
+    ) -> (Particles<2>, NeighbourList, Operators<2>) {
+        let mut p = Particles::<2>::default();
+        block(&mut p, lo, hi, l0);
+        let (a, b) = (
+            [lo[0] - margin, lo[1] - margin],
+            [hi[0] + margin, hi[1] + margin],
+        );
+        crate::case::for_each_point(a, b, |idx| {
+            if (0..2).any(|k| idx[k] < lo[k] || idx[k] >= hi[k]) {
+                let pos = [(idx[0] as f64 + 0.5) * l0, (idx[1] as f64 + 0.5) * l0];
+                p.push(pos, Kind::Fluid, -1, [0.0; 2]);
+            }
+        });
+        for c in p.carrier.iter_mut() {
+            *c = true;
+        }
+        let mut nb = NeighbourList::new(2.1 * l0);
+        nb.rebuild(&p.pos);
+        let ops = Operators::new(crate::kernel::KernelKind::Modified, l0, 2.1, 2.1);
+        (p, nb, ops)
+    }
+
+    #[test]
+    fn face_pressure_from_both_sides_gives_buoyancy_and_interpolates() {
+        let l0 = 0.004;
+        let (lo, hi) = ([275, 35], [351, 38]);
+        let (mut p, nb, ops) = submerged(lo, hi, 4, l0);
+        let side = Some(FluidSide { ops: &ops, nb: &nb });
+        // still water, surface at h: P = rho g (h - z) on fluid and wall alike
+        let (rho, g, h) = (1000.0, 9.81, 0.3);
+        for i in 0..p.len() {
+            p.pressure[i] = rho * g * (h - p.pos[i][1]);
+        }
+        let rho_g = dim::scale(&dim::gravity::<2>(g), rho);
+        let f = pressure_force(&p, 1, l0, &rho_g, side);
+        let buoyancy = rho * g * ((hi[0] - lo[0]) * (hi[1] - lo[1])) as f64 * l0 * l0;
+        assert!(
+            (f[1] - buoyancy).abs() < 1e-9 * buoyancy,
+            "{f:?} vs {buoyancy}"
+        );
+        assert!(f[0].abs() < 1e-9 * buoyancy, "{f:?}");
+        // no gravity, the fluid at P0 and the wall particles at 0 (a wall lagging the fluid):
+        // every face at P0 / 2, so the underside alone feels P0 / 2 over its length
+        let p0 = 200.0;
+        for i in 0..p.len() {
+            p.pressure[i] = if p.kind[i] == Kind::Fluid { p0 } else { 0.0 };
+        }
+        let mid = 0.5 * (lo[1] + hi[1]) as f64 * l0;
+        let upper: Vec<usize> = (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid && p.pos[i][1] > mid)
+            .collect();
+        for &i in &upper {
+            p.pressure[i] = 0.0; // dry above half the block's height: only the underside loaded
+        }
+        let f = pressure_force(&p, 1, l0, &[0.0; 2], side);
+        let length = (hi[0] - lo[0]) as f64 * l0;
+        // the underside and the lower halves of the ends: the ends cancel
+        assert!(
+            (f[1] - 0.5 * p0 * length).abs() < 1e-9 * p0 * length,
+            "{f:?}"
+        );
+        // a face with no fluid in front of it feels nothing, whatever its wall particle holds
+        let fluid: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).collect();
+        for &i in &fluid {
+            p.pos[i][1] += 10.0; // the water far away
+        }
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Wall {
+                p.pressure[i] = p0;
+            }
+        }
+        let mut far = NeighbourList::new(2.1 * l0);
+        far.rebuild(&p.pos);
+        let dry = pressure_force(
+            &p,
+            1,
+            l0,
+            &[0.0; 2],
+            Some(FluidSide {
+                ops: &ops,
+                nb: &far,
+            }),
+        );
+        assert_eq!(dry, [0.0, 0.0]);
+    }
+
     #[test]
     fn dry_walls_feel_nothing() {
         let mut p = Particles::<2>::default();
@@ -524,7 +674,7 @@ mod tests {
         for i in 0..p.len() {
             p.carrier[i] = false;
         }
-        let f = pressure_force(&p, 1, 0.01, &[0.0, -9810.0]);
+        let f = pressure_force(&p, 1, 0.01, &[0.0, -9810.0], None);
         assert_eq!(f, [0.0, 0.0]);
     }
 

@@ -13,15 +13,17 @@
 //! (U_j = V^k_j - V_s the velocity of a fluid neighbour relative to the wall, n the wall's unit
 //! normal into the body, less the approach min(U.n, (d_n - l0)/dt) that the neighbour's gap
 //! beyond one lattice spacing absorbs within the step; solid neighbours contribute the
-//! hydrostatic offset only). The fluid
-//! rows' divergence then sums over fluid only.
+//! hydrostatic offset only; at an edge or corner particle of a fixed block, lying on more than
+//! one face, d_n is the length of the neighbour's offset outside the particle's faces, the sum
+//! over the faces f of max((r_s - r_j).n_f, 0) n_f, and n its direction). The fluid rows'
+//! divergence then sums over fluid only.
 
 use crate::dim;
 use crate::linsolve::{CsrMatrix, SolveReport, Solver, SolverError};
 use crate::method::{MethodParams, WallPressure};
 use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
-use crate::particles::{Kind, Particles};
+use crate::particles::{Kind, Particles, faces};
 use crate::rows::RowBuilder;
 use rayon::prelude::*;
 
@@ -49,8 +51,10 @@ pub struct PressureInputs<'a, const D: usize> {
     pub rho: f64,
     pub dt: f64,
     pub gravity: [f64; D],
-    /// Bodies whose negative pressures are clamped with `clamp_wall_pressure` (by body id).
-    pub clamped_bodies: &'a [bool],
+    /// By body id: the fixed blocks (not the tank, not a wavemaker): their negative pressures
+    /// are clamped with `clamp_wall_pressure`, and their edges and corners see a neighbour's gap
+    /// outside their faces.
+    pub fixed_blocks: &'a [bool],
 }
 
 impl PressureSystem {
@@ -91,7 +95,7 @@ impl PressureSystem {
         &mut self,
         p: &mut Particles<D>,
         method: &MethodParams,
-        clamped_bodies: &[bool],
+        fixed_blocks: &[bool],
     ) -> Result<SolveReport, SolverError> {
         self.x.clear();
         self.x
@@ -114,7 +118,7 @@ impl PressureSystem {
                 && (kind[i] == Kind::Fluid
                     || (clamp_solids
                         && usize::try_from(body[i])
-                            .is_ok_and(|b| clamped_bodies.get(b) == Some(&true))))
+                            .is_ok_and(|b| fixed_blocks.get(b) == Some(&true))))
             {
                 x[u as usize].max(0.0)
             } else {
@@ -258,6 +262,16 @@ impl PressureSystem {
                     } else {
                         [0.0; D]
                     };
+                    // an edge or corner particle (more than one face) of a fixed block: along
+                    // the sum of its faces' normals the water it is struck by seems nearer than
+                    // it is (1.46 l0 under a plate's leading corner is 0.96 l0 along the
+                    // diagonal), so the gap is the neighbour's offset outside the particle's
+                    // faces and the approach is along that offset. The tank's corners (concave:
+                    // their water lies along the diagonal) and a wavemaker's edges keep the
+                    // diagonal (on the 3D piston's edges the offset lowered the wave by 5 %)
+                    let corner = usize::try_from(p.body[i])
+                        .is_ok_and(|b| inp.fixed_blocks.get(b) == Some(&true))
+                        && p.normal[i].iter().filter(|c| **c != 0.0).count() > 1;
                     let mut s = 0.0;
                     for q in nb.range(i) {
                         let j = nb.j[q] as usize;
@@ -272,7 +286,23 @@ impl PressureSystem {
                             // within the step: water still rising towards a plate is not
                             // stopped before it touches
                             let rel = dim::sub(&dim::sub(&p.vel[j], &g_dt), &p.vel[i]);
-                            let (u_n, d_n) = (dim::dot(&rel, &n_hat), dim::dot(&d, &n_hat));
+                            let (u_n, d_n) = if corner {
+                                let mut gap = [0.0; D];
+                                for n in faces(&p.normal[i]) {
+                                    let e = dim::dot(&d, &n);
+                                    if e > 0.0 {
+                                        dim::axpy(&mut gap, e, &n);
+                                    }
+                                }
+                                let g = dim::norm(&gap);
+                                if g > 0.0 {
+                                    (dim::dot(&rel, &gap) / g, g)
+                                } else {
+                                    (0.0, 0.0)
+                                }
+                            } else {
+                                (dim::dot(&rel, &n_hat), dim::dot(&d, &n_hat))
+                            };
                             let absorbed = u_n.clamp(0.0, (d_n - l0).max(0.0) / dt);
                             term += (u_n - absorbed) * d_n;
                         }
@@ -332,5 +362,76 @@ impl PressureSystem {
             }
         }
         marked
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::KernelKind;
+
+    /// The wall row's right-hand side of the solid particle at `at` beside a block's corner:
+    /// a fixed 2D block (body 1) of cells 0..6 x 0..3 (l0 = 1), its particles at rest, and one
+    /// fluid particle at `fluid` moving with `vel`; no gravity, so the row holds only the wall
+    /// impulse.
+    fn wall_rhs(at: [f64; 2], fluid: [f64; 2], vel: [f64; 2], dt: f64) -> f64 {
+        let l0 = 1.0;
+        let mut p = Particles::<2>::default();
+        crate::case::for_each_point([0, 0], [6, 3], |idx| {
+            let depth = idx[0].min(5 - idx[0]).min(idx[1]).min(2 - idx[1]);
+            let mut normal = [0.0; 2];
+            for k in 0..2 {
+                let hi = [5, 2][k];
+                if idx[k] == depth {
+                    normal[k] += 1.0;
+                }
+                if hi - idx[k] == depth {
+                    normal[k] -= 1.0;
+                }
+            }
+            let pos = [(idx[0] as f64 + 0.5) * l0, (idx[1] as f64 + 0.5) * l0];
+            let kind = if depth == 0 { Kind::Wall } else { Kind::Dummy };
+            p.push(pos, kind, 1, normal);
+        });
+        p.push(fluid, Kind::Fluid, -1, [0.0; 2]);
+        let last = p.len() - 1;
+        p.vel[last] = vel;
+        p.surface[last] = true;
+        let ops = Operators::<2>::new(KernelKind::Modified, l0, 2.1, 2.1);
+        let mut nb = NeighbourList::new(ops.search_radius());
+        nb.rebuild(&p.pos);
+        let (mut ws, mut wl) = (vec![], vec![]);
+        ops.pair_weights(&nb, &mut ws, &mut wl);
+        let mut sys = PressureSystem::default();
+        let method = MethodParams::default();
+        let inp = PressureInputs {
+            rho: 1000.0,
+            dt,
+            gravity: [0.0; 2],
+            fixed_blocks: &[false, true],
+        };
+        sys.assemble_system(&ops, &nb, &ws, &wl, &mut p, &method, inp);
+        let i = (0..p.len())
+            .find(|&i| (p.pos[i][0] - at[0]).abs() < 1e-9 && (p.pos[i][1] - at[1]).abs() < 1e-9)
+            .expect("a particle there");
+        sys.rhs[sys.unknown[i] as usize]
+    }
+
+    #[test]
+    fn a_corner_sees_the_gap_along_the_pair() {
+        let dt = 0.01;
+        // water 1.46 l0 below the leading corner (0.46 l0 of gap), rising at 5 l0/s: it closes
+        // 0.05 l0 in the step, so the corner feels no impulse (along the corner's diagonal
+        // normal it would seem 0.96 l0 away, inside the lattice spacing)
+        let below = [0.5 + 0.1, 0.5 - 1.46];
+        assert_eq!(wall_rhs([0.5, 0.5], below, [0.0, 5.0], dt), 0.0);
+        // the same water touching (1.0 l0 below) is stopped: an impulse
+        let touching = [0.5 + 0.1, 0.5 - 1.0];
+        assert!(wall_rhs([0.5, 0.5], touching, [0.0, 5.0], dt) > 0.0);
+        // a face particle keeps its face normal: water 1.46 l0 below, rising fast enough to
+        // cross its 0.46 l0 gap within the step, is stopped
+        let under_face = [2.5, 0.5 - 1.46];
+        assert_eq!(wall_rhs([2.5, 0.5], under_face, [0.0, 5.0], dt), 0.0);
+        assert!(wall_rhs([2.5, 0.5], under_face, [0.0, 60.0], dt) > 0.0);
     }
 }

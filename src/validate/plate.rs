@@ -1,11 +1,11 @@
 //! Case 4, the solitary wave on the flat plate against the paper's timeline (the measurements of
-//! `tests/physics/case4_solitary_plate.rs`): the force probe of the plate (`probes/force_plate.csv`, the
-//! filtered columns) and the summary's events. First contact within 0.05 s of the paper's
-//! t0 = 1.575 s, Fz falling by at least 30 % of its peak within 0.1 s of the water reaching the
-//! top face, the reaction form within 15 % of the pressure integration at the peak (issue 4's
-//! targets); the force before contact below 8 % of the peak, a regression bound (the target,
-//! 1 %, is not met: 6.1 % at l0 = 4 mm); the water on the top face against the paper's
-//! t1-t2 = 1.75-1.8 s (0.06 s early at l0 = 4 mm: a regression bound of 0.1 s).
+//! `tests/physics/case4_solitary_plate.rs`): the force probe of the plate
+//! (`probes/force_plate.csv`) and the summary's events. Issue 4's targets: first contact within
+//! 0.05 s of the paper's t0 = 1.575 s; the raw force before it below 1 % of the Fz peak; Fz
+//! falling by at least 30 % of its peak within 0.1 s of the water reaching the top face; the
+//! reaction form within 15 % of the pressure integration at the (filtered) Fz peak. The water on
+//! the top face against the paper's t1-t2 = 1.75-1.8 s is a regression bound of 0.1 s (early at
+//! l0 = 4 mm).
 
 use super::{Check, Level, Plots, Runner, ValidationCase, observe_any};
 use crate::case::presets::{PLATE_PAPER_TIMES, solitary_plate};
@@ -17,12 +17,13 @@ use crate::run::Observer;
 use std::any::Any;
 use std::path::Path;
 
-/// Largest |F| (filtered Fz or Fx, N/m) before the first contact, from the completed rows of
-/// the plate's force probe (columns fx, fz, fx_filtered, fz_filtered, ...).
+/// Largest |F| (the raw pressure integration, Fz or Fx, N/m) at the samples before the first
+/// contact, from the rows of the plate's force probe (columns fx, fz, ...). The raw series: the
+/// filtered one at a sample within half its window of the contact already averages the impact.
 pub fn force_before_contact(rows: &[(f64, Vec<f64>)], contact: f64) -> f64 {
     rows.iter()
         .filter(|r| r.0 < contact)
-        .map(|r| r.1[3].abs().max(r.1[2].abs()))
+        .map(|r| r.1[0].abs().max(r.1[1].abs()))
         .fold(0.0, f64::max)
 }
 
@@ -94,8 +95,8 @@ impl ValidationCase for Plate {
                 let length = 2.0;
                 c.tank.length = length;
                 c.water[0].max[0] = length;
-                c.end_time = 1.8;
-                c.output.snapshot_times.retain(|&t| t <= 1.8);
+                c.end_time = 2.0;
+                c.output.snapshot_times.retain(|&t| t <= 2.0);
                 c
             }
             Level::Full => solitary_plate(2, 0.002),
@@ -140,17 +141,14 @@ impl ValidationCase for Plate {
             "within 0.05 s".into(),
             (contact - t0).abs() < 0.05,
         ));
-        // filtered columns: fx 2, fz 3
         let before = force_before_contact(&rows, contact);
         let frac = before / fz_max;
-        checks.push(Check::regression(
+        checks.push(Check::at_target(
             &name,
             "largest force before contact / Fz peak",
             frac,
-            format!("{:.1} % ({before:.2} of {fz_max:.2} N/m)", 100.0 * frac),
+            format!("{:.2} % ({before:.3} of {fz_max:.2} N/m)", 100.0 * frac),
             "0 (dry plate)".into(),
-            "below 8 %".into(),
-            frac < 0.08,
             "below 1 %".into(),
             frac < 0.01,
         ));
@@ -199,7 +197,7 @@ impl ValidationCase for Plate {
                 r / fz_max,
                 1.0,
                 "",
-                0.20,
+                0.15,
                 0.15,
             ));
         }

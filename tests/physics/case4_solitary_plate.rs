@@ -1,25 +1,29 @@
 //! Case 4: the solitary wave of case 3 on the fixed flat plate, 2D, l0 = 4 mm (paper: 2 mm),
 //! forces on the plate against the paper's stages (its Fig. 4-6).
 //!
-//! The tank is shortened from 2.5 m to 2.0 m and the run stops at 1.8 s: the wave's front
-//! (eta > 1 % of H) reaches 2.0 m at about 1.9 s, and what the end wall reflects travels back
-//! 0.6 m to the plate's trailing edge (1.404 m) at the wave speed, 1.2 m/s: after 2.4 s, well
-//! after this test ends.
-//! The paper's t3 and t4 (2.0 s, 2.35 s) are not checked (the run would take twice as long).
+//! The tank is shortened from 2.5 m to 2.0 m and the run stops at 2.0 s (the paper's t3): the
+//! wave's front (eta > 1 % of H) reaches 2.0 m at about 1.9 s, and what the end wall reflects
+//! travels back 0.6 m to the plate's trailing edge (1.404 m) at the wave speed, 1.2 m/s: after
+//! 2.4 s, after this test ends. t4 (2.35 s) is not checked.
 //!
-//! Measured (this test, 2026-12-13, the default scheme with the flow-scaled shifting, the gap-
-//! aware wall impulse and the clamped plate pressures): first contact 1.558 s (paper t0 1.575 s:
-//! 0.017 s early; target 0.05 s: met), top_wet 1.688 s (paper: water falls on the top at
-//! t1-t2 = 1.75-1.8 s), Fz max 17.3 N/m (filtered) at 1.660 s, the reaction form 18.7 N/m there
-//! (ratio 1.08; target within 15 %: met), Fz falls by 12.8 N/m (74 % of its peak) within 0.1 s
-//! of top_wet (target 30 %: met), |F| before contact 1.05 N/m, 6.1 % of the peak (target 1 %:
-//! NOT met, bound 8 %).
-//! With the multigrid-preconditioned solver (same tolerance 1e-8) and the particle reordering
-//! (2026-12-14): first contact 1.558 s, top_wet 1.704 s, Fz max 26.4 N/m at 1.698 s, reaction
-//! form 30.6 N/m (ratio 1.156: target 15 % NOT met by 0.6 %, bound 20 %), fall after top_wet
-//! 23.9 N/m (90 %), |F| before contact 0.93 N/m (3.5 % of the peak). The filtered peak is a
-//! 0.02 s impact spike: its value moves by half between two solvers that agree to 1e-8 per step
-//! (the order of sums differs), which is what the 20 % bound absorbs.
+//! Checked, issue 4's targets: the raw force below 1 % of the Fz peak before the first contact;
+//! the first contact within 0.05 s of the paper's t0; Fz rising after it to a positive peak;
+//! where the water reaches the top face, Fz falling by at least 30 % of its peak within 0.1 s;
+//! the reaction form within 15 % of the pressure integration at the (filtered) peak; particles
+//! conserved, none inside the plate.
+//!
+//! Measured (this test, 2026-12-14, the face pressure interpolated between the wall particles
+//! and the water in front of them, the gap outside the plate's edges): first contact 1.552 s
+//! (0.023 s before t0), |F| before it 0.065 N/m (0.3 % of the peak), Fz max 18.95 N/m at
+//! 1.710 s, the reaction form 19.31 N/m there (ratio 1.019). The water climbs the leading face to
+//! the level of the top but does not cross onto it at this resolution, so the fall after top_wet is not measured here (at 2 mm: README,
+//! "Case 4"). History: with the wall particles' own pressure the forms differed by 8-23 % at
+//! the peak and the approaching water pushed the plate (up to 6 % of the peak) before it
+//! touched, from the leading corner's impulse (water 1.46 l0 below the corner seemed 0.96 l0
+//! away along its diagonal normal); with that impulse the water did cross onto the top (top_wet
+//! 1.66-1.71 s), a marginal event at 4 mm (the run-up just reaches the top's level). The
+//! filtered peak at 4 mm is a 0.02 s impact spike that moves by a third between runs that
+//! differ in the last bits (17-29 N/m).
 
 use crate::common::{fluid_count, simulation};
 use mps::case::Case;
@@ -32,19 +36,18 @@ use mps::step::timestep::land_on;
 use mps::validate::plate::{fall_after_top_wet, force_before_contact};
 
 const L0: f64 = 0.004;
-/// Largest |F| before first contact, as a fraction of the Fz peak: measured 6.1 %; the issue's
-/// target is 1 % (not met), so this is a regression bound.
-const BEFORE_CONTACT: f64 = 0.08;
-/// The two force forms at the Fz peak: measured 1.08 (Jacobi CG) and 1.156 (multigrid CG); the
-/// issue's target is 15 %, so this is a regression bound.
-const REACTION_AGREEMENT: f64 = 0.20;
+/// Largest |F| before first contact (the raw pressure integration), as a fraction of the Fz
+/// peak: the issue's target.
+const BEFORE_CONTACT: f64 = 0.01;
+/// The two force forms at the Fz peak: the issue's target.
+const REACTION_AGREEMENT: f64 = 0.15;
 
 fn plate_case() -> Case {
     let mut c = solitary_plate(2, L0);
     let length = 2.0;
     c.tank.length = length;
     c.water[0].max[0] = length;
-    c.end_time = 1.8;
+    c.end_time = 2.0;
     c
 }
 
