@@ -104,8 +104,10 @@ pub struct ShiftingParams {
     /// A = clamp(flow_coefficient |V_i| dt / l0, coefficient, max_coefficient). At 0.01 the
     /// shift itself stirs the still tank of case 1 after ~4 s (the mid-depth pressure's
     /// standard deviation over a second grows from 0.1 Pa to 40-67 Pa of 553, the largest
-    /// speed at 7 s 3.5e-3 m/s); at 0.001 it stays at 0.0 Pa, 2.2e-4 m/s, but the 4 mm plate
-    /// test's force forms then part by 21 % at the peak (README, "Scheme comparison").
+    /// speed at 7 s 3.5e-3 m/s); at 0.001 it stays at 0.0 Pa, 2.2e-4 m/s. 0.001 was held back
+    /// by the 4 mm plate test's force forms parting by 21 % at the peak, a fault of the old
+    /// force measurement (with today's, 1.6 %): not yet retried as the default (README,
+    /// "Scheme comparison").
     pub coefficient: f64,
     /// Part of A that grows with the distance a particle travels in the step (Xu et al. 2009):
     /// a flowing region is kept ordered, a still one is left alone.

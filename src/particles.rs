@@ -80,3 +80,33 @@ pub fn faces<const D: usize>(normal: &Vector<D>) -> impl Iterator<Item = Vector<
         n
     })
 }
+
+/// Test helper: a block of solid cells lo..hi (body 1) with the builder's layout, wall particles
+/// on its boundary layer and dummies inside, each with the sum of its nearest faces' inward
+/// normals.
+#[cfg(test)]
+pub(crate) fn test_block<const D: usize>(
+    p: &mut Particles<D>,
+    lo: [i64; D],
+    hi: [i64; D],
+    l0: f64,
+) {
+    crate::case::for_each_point(lo, hi, |idx| {
+        let mut depth = i64::MAX;
+        for k in 0..D {
+            depth = depth.min(idx[k] - lo[k]).min(hi[k] - 1 - idx[k]);
+        }
+        let mut normal = [0.0; D];
+        for k in 0..D {
+            if idx[k] - lo[k] == depth {
+                normal[k] += 1.0;
+            }
+            if hi[k] - 1 - idx[k] == depth {
+                normal[k] -= 1.0;
+            }
+        }
+        let pos: [f64; D] = std::array::from_fn(|k| (idx[k] as f64 + 0.5) * l0);
+        let kind = if depth == 0 { Kind::Wall } else { Kind::Dummy };
+        p.push(pos, kind, 1, normal);
+    });
+}

@@ -507,28 +507,7 @@ impl<const D: usize> Probe<D> for BodyForce<D> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A rectangle (2D) of solid cells lo..hi with the builder's wall/dummy layout and normals.
-    fn block<const D: usize>(p: &mut Particles<D>, lo: [i64; D], hi: [i64; D], l0: f64) {
-        crate::case::for_each_point(lo, hi, |idx| {
-            let mut depth = i64::MAX;
-            for k in 0..D {
-                depth = depth.min(idx[k] - lo[k]).min(hi[k] - 1 - idx[k]);
-            }
-            let mut normal = [0.0; D];
-            for k in 0..D {
-                if idx[k] - lo[k] == depth {
-                    normal[k] += 1.0;
-                }
-                if hi[k] - 1 - idx[k] == depth {
-                    normal[k] -= 1.0;
-                }
-            }
-            let pos: [f64; D] = std::array::from_fn(|k| (idx[k] as f64 + 0.5) * l0);
-            let kind = if depth == 0 { Kind::Wall } else { Kind::Dummy };
-            p.push(pos, kind, 1, normal);
-        });
-    }
+    use crate::particles::test_block as block;
 
     fn check_uniform_and_buoyancy<const D: usize>(lo: [i64; D], hi: [i64; D]) {
         let l0 = 0.004;

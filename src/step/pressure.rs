@@ -57,6 +57,11 @@ pub struct PressureInputs<'a, const D: usize> {
     pub fixed_blocks: &'a [bool],
 }
 
+/// Is `body` (a particle's body id; -1 for fluid, 0 the tank) one of the fixed blocks?
+fn is_fixed_block(fixed_blocks: &[bool], body: i32) -> bool {
+    usize::try_from(body).is_ok_and(|b| fixed_blocks.get(b) == Some(&true))
+}
+
 impl PressureSystem {
     /// Assemble the pressure equation of the current state: number the unknowns, build the
     /// matrix and the source, and set isolated clusters to the surface. Returns how many
@@ -116,9 +121,7 @@ impl PressureSystem {
                 0.0
             } else if clamp
                 && (kind[i] == Kind::Fluid
-                    || (clamp_solids
-                        && usize::try_from(body[i])
-                            .is_ok_and(|b| fixed_blocks.get(b) == Some(&true))))
+                    || (clamp_solids && is_fixed_block(fixed_blocks, body[i])))
             {
                 x[u as usize].max(0.0)
             } else {
@@ -269,9 +272,8 @@ impl PressureSystem {
                     // faces and the approach is along that offset. The tank's corners (concave:
                     // their water lies along the diagonal) and a wavemaker's edges keep the
                     // diagonal (on the 3D piston's edges the offset lowered the wave by 5 %)
-                    let corner = usize::try_from(p.body[i])
-                        .is_ok_and(|b| inp.fixed_blocks.get(b) == Some(&true))
-                        && p.normal[i].iter().filter(|c| **c != 0.0).count() > 1;
+                    let corner = is_fixed_block(inp.fixed_blocks, p.body[i])
+                        && faces(&p.normal[i]).nth(1).is_some();
                     let mut s = 0.0;
                     for q in nb.range(i) {
                         let j = nb.j[q] as usize;
@@ -377,22 +379,7 @@ mod tests {
     fn wall_rhs(at: [f64; 2], fluid: [f64; 2], vel: [f64; 2], dt: f64) -> f64 {
         let l0 = 1.0;
         let mut p = Particles::<2>::default();
-        crate::case::for_each_point([0, 0], [6, 3], |idx| {
-            let depth = idx[0].min(5 - idx[0]).min(idx[1]).min(2 - idx[1]);
-            let mut normal = [0.0; 2];
-            for k in 0..2 {
-                let hi = [5, 2][k];
-                if idx[k] == depth {
-                    normal[k] += 1.0;
-                }
-                if hi - idx[k] == depth {
-                    normal[k] -= 1.0;
-                }
-            }
-            let pos = [(idx[0] as f64 + 0.5) * l0, (idx[1] as f64 + 0.5) * l0];
-            let kind = if depth == 0 { Kind::Wall } else { Kind::Dummy };
-            p.push(pos, kind, 1, normal);
-        });
+        crate::particles::test_block(&mut p, [0, 0], [6, 3], l0);
         p.push(fluid, Kind::Fluid, -1, [0.0; 2]);
         let last = p.len() - 1;
         p.vel[last] = vel;
@@ -418,7 +405,7 @@ mod tests {
     }
 
     #[test]
-    fn a_corner_sees_the_gap_along_the_pair() {
+    fn a_corner_sees_the_gap_outside_its_faces() {
         let dt = 0.01;
         // water 1.46 l0 below the leading corner (0.46 l0 of gap), rising at 5 l0/s: it closes
         // 0.05 l0 in the step, so the corner feels no impulse (along the corner's diagonal

@@ -17,6 +17,19 @@ use crate::run::Observer;
 use std::any::Any;
 use std::path::Path;
 
+/// Case 4 (2D) at `l0` in a tank shortened to 2.0 m, to 2.0 s (the paper's t3), the snapshot
+/// times within it: what the end wall reflects reaches the plate's trailing edge only after
+/// 2.4 s. The quick validation's case and the 4 mm test's.
+pub fn short_case(l0: f64) -> Case {
+    let mut c = solitary_plate(2, l0);
+    let length = 2.0;
+    c.tank.length = length;
+    c.water[0].max[0] = length;
+    c.end_time = 2.0;
+    c.output.snapshot_times.retain(|&t| t <= c.end_time);
+    c
+}
+
 /// Largest |F| (the raw pressure integration, Fz or Fx, N/m) at the samples before the first
 /// contact, from the rows of the plate's force probe (columns fx, fz, ...). The raw series: the
 /// filtered one at a sample within half its window of the contact already averages the impact.
@@ -90,15 +103,7 @@ impl ValidationCase for Plate {
 
     fn case(&self, level: Level) -> Case {
         match level {
-            Level::Quick => {
-                let mut c = solitary_plate(2, 0.004);
-                let length = 2.0;
-                c.tank.length = length;
-                c.water[0].max[0] = length;
-                c.end_time = 2.0;
-                c.output.snapshot_times.retain(|&t| t <= 2.0);
-                c
-            }
+            Level::Quick => short_case(0.004),
             Level::Full => solitary_plate(2, 0.002),
         }
     }

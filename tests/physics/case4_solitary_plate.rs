@@ -14,8 +14,8 @@
 //!
 //! Measured (this test, 2026-12-14, the face pressure interpolated between the wall particles
 //! and the water in front of them, the gap outside the plate's edges): first contact 1.552 s
-//! (0.023 s before t0), |F| before it 0.065 N/m (0.3 % of the peak), Fz max 18.95 N/m at
-//! 1.710 s, the reaction form 19.31 N/m there (ratio 1.019). The water climbs the leading face to
+//! (0.023 s before t0), |F| before it 0.056 N/m (0.2 % of the peak), Fz max 25.16 N/m at
+//! 1.714 s, the reaction form 25.62 N/m there (ratio 1.018). The water climbs the leading face to
 //! the level of the top but does not cross onto it at this resolution, so the fall after top_wet is not measured here (at 2 mm: README,
 //! "Case 4"). History: with the wall particles' own pressure the forms differed by 8-23 % at
 //! the peak and the approaching water pushed the plate (up to 6 % of the peak) before it
@@ -27,13 +27,13 @@
 
 use crate::common::{fluid_count, simulation};
 use mps::case::Case;
-use mps::case::presets::{PLATE_PAPER_TIMES, solitary_plate};
+use mps::case::presets::PLATE_PAPER_TIMES;
 use mps::particles::Kind;
 use mps::pipeline::Simulation;
 use mps::probes::{Probe, ProbeContext};
 use mps::run::case_probes;
 use mps::step::timestep::land_on;
-use mps::validate::plate::{fall_after_top_wet, force_before_contact};
+use mps::validate::plate::{fall_after_top_wet, force_before_contact, short_case};
 
 const L0: f64 = 0.004;
 /// Largest |F| before first contact (the raw pressure integration), as a fraction of the Fz
@@ -41,15 +41,6 @@ const L0: f64 = 0.004;
 const BEFORE_CONTACT: f64 = 0.01;
 /// The two force forms at the Fz peak: the target.
 const REACTION_AGREEMENT: f64 = 0.15;
-
-fn plate_case() -> Case {
-    let mut c = solitary_plate(2, L0);
-    let length = 2.0;
-    c.tank.length = length;
-    c.water[0].max[0] = length;
-    c.end_time = 2.0;
-    c
-}
 
 /// A probe's rows: (time, values).
 type Rows = Vec<(f64, Vec<f64>)>;
@@ -101,7 +92,7 @@ fn event(events: &[(String, f64)], name: &str) -> f64 {
 #[test]
 fn solitary_wave_on_the_plate_forces_and_stages() {
     crate::common::on_one_thread(|| {
-        let case = plate_case();
+        let case = short_case(L0);
         let mut sim = simulation::<2>(&case);
         let fluid0 = fluid_count(&sim);
         let (rows, events) = run_plate(&case, &mut sim);
