@@ -112,7 +112,11 @@ pub struct ShiftingParams {
     /// Part of A that grows with the distance a particle travels in the step (Xu et al. 2009):
     /// a flowing region is kept ordered, a still one is left alone.
     pub flow_coefficient: f64,
-    /// Upper bound of A (one step then removes ~17 % of a particle's offset on a 2D lattice).
+    /// Upper bound of A, reached where a particle travels 3 % of l0 or more in a step (the
+    /// crest of a wave, a surge). 0.3 against 0.1 (stop 15, l0 = 4 mm): the piston wave's crest
+    /// at 0.61 m -5.1 % of H against -7.6 % (0.05: -13 %; 0.5: -5.3 %), the dam-break front's
+    /// mean error 12.1 % against 13.9 %, and the plate of case 4 wetted on its top at 4 mm; a
+    /// still tank is unchanged (its particles travel far less).
     pub max_coefficient: f64,
     /// Largest shift in one step, in l0.
     pub max_shift: f64,
@@ -126,7 +130,7 @@ impl Default for ShiftingParams {
             enabled: true,
             coefficient: 0.01,
             flow_coefficient: 10.0,
-            max_coefficient: 0.1,
+            max_coefficient: 0.3,
             max_shift: 0.2,
             velocity_correction: false,
         }

@@ -6,8 +6,8 @@
 //!   third-order celerity (issue 3's targets);
 //! - the Goring piston's wave at the 0.61 m gauge (a 1.3 m tank, the piston starting at 0.2 s):
 //!   crest arrival within 0.03 s of the theory, duration above half height within 10 % (the
-//!   targets), crest height within 10 % of H, a regression bound (the target, 6 %, is not met:
-//!   -7.3 % at l0 = 4 mm), the tank still before the piston moves.
+//!   targets), crest height within 6 % of H (issue 3's target at l0 = 4 mm: -5.1 % there; at
+//!   2 mm the target is 3 %), the tank still before the piston moves.
 
 use super::{Check, Level, Plots, Runner, ValidationCase, observe_any};
 use crate::case::presets::{SOLITARY_HEIGHT, solitary_wave};
@@ -244,14 +244,16 @@ impl ValidationCase for PistonWave {
                     let t_theory = expected.crest_time(X_PISTON);
                     let wave = expected.wave();
                     let width_theory = 2.0 * wave.half_height_distance() / wave.celerity();
+                    // issue 3: 6 % at l0 = 4 mm, 3 % at the paper's 2 mm
+                    let target = if case.l0 < 0.003 { 0.03 } else { 0.06 };
                     checks.push(Check::relative(
                         &name,
                         &format!("crest height at {X_PISTON} m"),
                         h,
                         SOLITARY_HEIGHT,
                         "m",
-                        0.10,
                         0.06,
+                        target,
                     ));
                     checks.push(Check::at_target(
                         &name,

@@ -42,12 +42,12 @@ fn dam_break_front_follows_martin_moyce_and_scales() {
         }
         eprintln!("mean |error| {:.2} %", 100.0 * mean);
         // What the default scheme reaches today (README, "Validation status"): the front runs
-        // 1-22 % ahead of the experiment, mean 13.9 %, advancing late at the ideal (Ritter) speed
-        // 2 sqrt(g a) where the experiment is ~7 % slower; the target (mean 5 %, 8 % late)
-        // is not met. These bounds guard against regressions, not the target.
-        assert!(mean < 0.16, "mean front error {mean}");
+        // 0.6-20.3 % ahead of the experiment, mean 12.85 % (stop 15; 13.9 % with the shifting
+        // cap 0.1); the target (mean 5 %, 8 % late) is not met. These bounds guard
+        // against regressions, not the target.
+        assert!(mean < 0.14, "mean front error {mean}");
         for (t, e) in &err {
-            assert!(e.abs() < 0.24, "front error {e} at T = {t}");
+            assert!(e.abs() < 0.22, "front error {e} at T = {t}");
         }
         // the same in non-dimensional form at Martin & Moyce's own column size
         let (small, g0, g1) = dam_break_2d(0.05715);

@@ -4,9 +4,9 @@
 //!
 //! The exact checks (still tank before the piston moves, fluid volume, no particle lost) are
 //! those of issue 3. The wave's crest, arrival and width are checked against the theory with
-//! the issue's targets (arrival 0.03 s, width 10 %; initial wave: crest 5 %, speed 3 %), except
-//! the piston wave's crest: 7 % low at this resolution against the target of 6 %, so its bound
-//! is 10 %, a regression bound, not a claim that the target is met (README, "Solitary waves").
+//! the issue's targets (piston wave: crest 6 %, arrival 0.03 s, width 10 %; initial wave: crest
+//! 5 %, speed 3 %). The piston wave's crest met its target once the shifting's cap was raised
+//! from A = 0.1 to 0.3 (stop 15: -5.1 %, was -7.6 %; README, "Solitary waves").
 
 use crate::common::{fluid_count, gauge_records, simulation};
 use mps::case::Case;
@@ -75,10 +75,10 @@ fn piston_wave_at_the_first_gauge_matches_the_theory() {
             "gauge {x}: crest {eta:.5} m (H {SOLITARY_HEIGHT}) at {t:.4} s (theory {t_theory:.4}), \
          half-height duration {width:.4} s (theory {width_theory:.4})"
         );
-        // measured: crest -7.3 %, arrival +0.006 s, half-height duration +8.2 %
+        // measured (stop 15): crest -5.1 %, arrival +0.006 s, half-height duration +4.3 %
         assert!(
-            (eta - SOLITARY_HEIGHT).abs() < 0.10 * SOLITARY_HEIGHT,
-            "crest {eta} within 10 % of H (issue target 6 %)"
+            (eta - SOLITARY_HEIGHT).abs() < 0.06 * SOLITARY_HEIGHT,
+            "crest {eta} within 6 % of H"
         );
         assert!(
             (t - t_theory).abs() < 0.03,
@@ -121,7 +121,7 @@ fn solitary_initial_condition_propagates_with_its_height_and_speed() {
             "crest {h1:.5} m at {x1} m ({t1:.4} s), {h2:.5} m at {x2} m ({t2:.4} s); \
          speed {speed:.4} m/s (theory {c:.4})"
         );
-        // measured: crest -0.8 % at 0.8 m and -4.7 % at 1.3 m, speed +0.9 %
+        // measured (stop 15): crest -0.8 % at 0.8 m and -1.8 % at 1.3 m, speed +0.65 %
         for h in [h1, h2] {
             assert!(
                 (h - SOLITARY_HEIGHT).abs() < 0.05 * SOLITARY_HEIGHT,

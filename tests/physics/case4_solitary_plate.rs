@@ -8,22 +8,23 @@
 //!
 //! Checked, issue 4's targets: the raw force below 1 % of the Fz peak before the first contact;
 //! the first contact within 0.05 s of the paper's t0; Fz rising after it to a positive peak;
-//! where the water reaches the top face, Fz falling by at least 30 % of its peak within 0.1 s;
+//! the water reaching the top face, and Fz falling by at least 30 % of its peak within 0.1 s of it;
 //! the reaction form within 15 % of the pressure integration at the (filtered) peak; particles
 //! conserved, none inside the plate.
 //!
-//! Measured (this test, 2026-12-14, the face pressure interpolated between the wall particles
-//! and the water in front of them, the gap outside the plate's edges): first contact 1.552 s
-//! (0.023 s before t0), |F| before it 0.056 N/m (0.2 % of the peak), Fz max 25.16 N/m at
-//! 1.714 s, the reaction form 25.62 N/m there (ratio 1.018). The water climbs the leading face to
-//! the level of the top but does not cross onto it at this resolution, so the fall after top_wet is not measured here (at 2 mm: README,
-//! "Case 4"). History: with the wall particles' own pressure the forms differed by 8-23 % at
-//! the peak and the approaching water pushed the plate (up to 6 % of the peak) before it
-//! touched, from the leading corner's impulse (water 1.46 l0 below the corner seemed 0.96 l0
-//! away along its diagonal normal); with that impulse the water did cross onto the top (top_wet
-//! 1.66-1.71 s), a marginal event at 4 mm (the run-up just reaches the top's level). The
-//! filtered peak at 4 mm is a 0.02 s impact spike that moves by a third between runs that
-//! differ in the last bits (17-29 N/m).
+//! Measured (this test, stop 15, 2026-12-14, shifting capped at A = 0.3): first contact 1.570 s
+//! (0.005 s before t0), |F| before it 0.030 N/m (0.1 % of the peak), Fz max 27.84 N/m at
+//! 1.678 s, the reaction form 0.967 of it there; the water crosses onto the top at 1.674 s
+//! (0.076 s before the paper's t1) and Fz falls by 97 % of its peak within 0.1 s. (`mps
+//! validate --quick` runs the same case with other output times, so other step sizes: contact
+//! 1.570 s, top_wet 1.708 s, Fz max 20.22 N/m, forms 0.975, fall 84 %.) With the cap at A = 0.1 (stop 14)
+//! the wave arrived 7.6 % low and its run-up reached the top's level without crossing, so the
+//! fall after top_wet could not be measured at 4 mm. History: with the wall particles' own
+//! pressure the forms differed by 8-23 % at the peak and the approaching water pushed the plate
+//! (up to 6 % of the peak) before it touched, from the leading corner's impulse (water 1.46 l0
+//! below the corner seemed 0.96 l0 away along its diagonal normal). The filtered peak at 4 mm
+//! is a 0.02 s impact spike that moves by a third between runs that differ in the last bits
+//! (17-29 N/m).
 
 use crate::common::{fluid_count, simulation};
 use mps::case::Case;
@@ -126,13 +127,14 @@ fn solitary_wave_on_the_plate_forces_and_stages() {
             fz_max > 0.0 && fz_max_t > contact,
             "Fz rises after contact to a positive maximum"
         );
-        if let (Some(tw), Some(drop)) = (top_wet, drop) {
-            assert!(
-                drop >= 0.3 * fz_max,
-                "after top_wet ({tw} s) Fz falls by {drop}, at least 30 % of its maximum {fz_max}, \
+        let (Some(tw), Some(drop)) = (top_wet, drop) else {
+            panic!("the water never reached the plate's top face (no top_wet_s event)");
+        };
+        assert!(
+            drop >= 0.3 * fz_max,
+            "after top_wet ({tw} s) Fz falls by {drop}, at least 30 % of its maximum {fz_max}, \
              within 0.1 s"
-            );
-        }
+        );
         assert!(
             (ratio - 1.0).abs() < REACTION_AGREEMENT,
             "reaction form {fz_reaction} / pressure integration {fz_max} at the peak = {ratio}, \

@@ -9,15 +9,17 @@
 //! Checked: the run reaches 2.2 s, the fluid particle count is constant and no fluid gets into
 //! the plate; the vertical force's history (filtered, per metre of plate width in 3D) up to
 //! 1.95 s (before the end wall's reflection) shows the contact and the rise (the first time at
-//! half its peak) within 0.08 s of the 2D run's, and the drop (the last time at half its peak,
-//! the end of the loading) within 0.15 s; the wetted-top fractions lie in [0, 1].
+//! half its peak) within 0.08 s of the 2D run's, and the drop (the end of the loading: 90 % of
+//! the window's upward impulse delivered) within 0.15 s; the wetted-top fractions lie in [0, 1].
 //!
-//! Measured (this test, 2026-12-14, the face pressure from both sides of the plate's faces and
-//! the gap outside a fixed block's edges): contact 2D 1.575 s / 3D 1.588 s; 2D: Fz peak
-//! 25.08 N/m at 1.588 s (the first impact), above half of it 1.575-1.800 s; 3D: the uplift
-//! holds 5-7 N/m per metre of width from 1.59 to 1.86 s while the crest passes under the plate
-//! (peak 7.87 N/m, 0.31 of 2D, at 1.840 s), above half of it 1.588-1.903 s: the loading ends
-//! 0.10 s later than in 2D (the issue's 0.08 s is not met; a regression bound of 0.15 s). The
+//! Measured (this test, stop 15, 2026-12-14, shifting capped at A = 0.3): contact 2D 1.570 s /
+//! 3D 1.584 s; 2D: a short impact spike (filtered Fz 23.38 N/m at 1.611 s, above half of it
+//! 1.593-1.642 s), then 8-10 N/m to 1.73 s falling to 0 by 1.85 s, 90 % of the impulse by
+//! 1.809 s; 3D: the uplift holds 3-5 N/m per metre of width from 1.59 to 1.93 s while the crest
+//! passes under the plate (peak 4.92 N/m, 0.21 of 2D, at 1.800 s), 90 % of the impulse by
+//! 1.903 s: the loading ends 0.094 s later than in 2D (the issue's 0.08 s is not met; a
+//! regression bound of 0.15 s). (With the cap at A = 0.1, stop 14, the 2D peak was broad and the
+//! last time at half of it, 1.800 s against 1.903 s in 3D, served as the end.) The
 //! top stays dry at this resolution (README, "Case 5").
 
 use crate::common::{fluid_count, simulation};
@@ -138,12 +140,13 @@ fn run<const D: usize>(case: &Case) -> Outcome {
 /// 2.0 s (2D); the moving average's last samples, where its window shrinks, are barely filtered.
 const WINDOW_END: f64 = 1.95;
 /// How far apart (s) the 2D and 3D ends of the loading may be: a regression bound (measured
-/// 0.10 s; the issue's 0.08 s is not met, see the module doc).
+/// 0.094 s; the issue's 0.08 s is not met, see the module doc).
 const DROP_WITHIN: f64 = 0.15;
 
 /// The stages of the filtered Fz (column `col` of the force rows, per metre) up to
 /// `WINDOW_END`: first contact, the peak (time, value), the rise (the first time at half the
-/// peak) and the drop (the last time at half the peak: the end of the loading).
+/// peak) and the drop (the time by which 90 % of the window's upward impulse is delivered: the
+/// end of the loading).
 struct Stages {
     contact: f64,
     peak_time: f64,
@@ -167,17 +170,30 @@ fn stages(out: &Outcome, col: usize) -> Stages {
         .copied()
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .expect("a force series");
-    let half: Vec<f64> = series
+    let rise = series
         .iter()
-        .filter(|r| r.1 >= 0.5 * peak)
-        .map(|r| r.0)
-        .collect();
+        .find(|r| r.1 >= 0.5 * peak)
+        .expect("the peak itself")
+        .0;
+    // the end of the loading: 90 % of the window's upward impulse delivered (a sum over the
+    // whole loading, not one sample of it: the 2D impact's short first spike would otherwise
+    // set the scale)
+    let total: f64 = series.iter().map(|r| r.1.max(0.0)).sum();
+    let mut delivered = 0.0;
+    let drop = series
+        .iter()
+        .find(|r| {
+            delivered += r.1.max(0.0);
+            delivered >= 0.9 * total
+        })
+        .expect("a positive force")
+        .0;
     Stages {
         contact,
         peak_time,
         peak,
-        rise: half[0],
-        drop: *half.last().expect("the peak itself"),
+        rise,
+        drop,
     }
 }
 
@@ -212,7 +228,7 @@ fn three_d_plate_matches_2d_stages_and_measures_the_wetted_top() {
         for (dim, s) in [(2, &s2), (3, &s3)] {
             eprintln!(
                 "{dim}D: contact {:.3} s, Fz peak {:.2} N/m at {:.3} s, at half the peak from {:.3} \
-                 to {:.3} s",
+                 s, 90 % of the impulse by {:.3} s",
                 s.contact, s.peak, s.peak_time, s.rise, s.drop
             );
         }
@@ -225,7 +241,12 @@ fn three_d_plate_matches_2d_stages_and_measures_the_wetted_top() {
         for (what, a, b, within) in [
             ("contact", s2.contact, s3.contact, WITHIN),
             ("rise to half the peak", s2.rise, s3.rise, WITHIN),
-            ("drop below half the peak", s2.drop, s3.drop, DROP_WITHIN),
+            (
+                "end of the loading (90 % of the impulse)",
+                s2.drop,
+                s3.drop,
+                DROP_WITHIN,
+            ),
         ] {
             assert!(
                 (b - a).abs() < within,
