@@ -115,8 +115,8 @@ pub struct ShiftingParams {
     /// Upper bound of A, reached where a particle travels 3 % of l0 or more in a step (the
     /// crest of a wave, a surge). 0.3 against 0.1 (stop 15, l0 = 4 mm): the piston wave's crest
     /// at 0.61 m -5.1 % of H against -7.6 % (0.05: -13 %; 0.5: -5.3 %), the dam-break front's
-    /// mean error 12.1 % against 13.9 %, and the plate of case 4 wetted on its top at 4 mm; a
-    /// still tank is unchanged (its particles travel far less).
+    /// mean error 12.85 % against 13.9 % (l0 = a/40), and the plate of case 4 wetted on its top
+    /// at 4 mm; a still tank is unchanged (its particles travel far less).
     pub max_coefficient: f64,
     /// Largest shift in one step, in l0.
     pub max_shift: f64,

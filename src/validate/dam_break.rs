@@ -2,8 +2,8 @@
 //! `tests/physics/case2_dam_break.rs`): the surge front Z = x / a against T = t sqrt(2 g / a), sampled after
 //! every step, interpolated at the 15 tabulated times; the mean and the extreme relative errors.
 //! Issue 2's targets (mean 5 %, at most 8 % late and 15 % early) are not met today (the front
-//! runs ~14 % ahead, README "Validation status"), so the pass criteria are
-//! regression bounds (mean 14 %, every point 24 %; the test at a/40: 14 %, 22 %) and the report shows both.
+//! runs ~13 % ahead, README "Validation status"), so the pass criteria are regression bounds
+//! (mean 14 %, every point 24 %; the test at a/40: 14 %, 22 %) and the report shows both.
 
 use super::{Check, Level, Plots, Runner, ValidationCase, observe_any};
 use crate::case::{Case, presets};

@@ -13,18 +13,17 @@
 //! conserved, none inside the plate.
 //!
 //! Measured (this test, stop 15, 2026-12-14, shifting capped at A = 0.3): first contact 1.570 s
-//! (0.005 s before t0), |F| before it 0.030 N/m (0.1 % of the peak), Fz max 27.84 N/m at
-//! 1.678 s, the reaction form 0.967 of it there; the water crosses onto the top at 1.674 s
-//! (0.076 s before the paper's t1) and Fz falls by 97 % of its peak within 0.1 s. (`mps
-//! validate --quick` runs the same case with other output times, so other step sizes: contact
-//! 1.570 s, top_wet 1.708 s, Fz max 20.22 N/m, forms 0.975, fall 84 %.) With the cap at A = 0.1 (stop 14)
-//! the wave arrived 7.6 % low and its run-up reached the top's level without crossing, so the
-//! fall after top_wet could not be measured at 4 mm. History: with the wall particles' own
-//! pressure the forms differed by 8-23 % at the peak and the approaching water pushed the plate
-//! (up to 6 % of the peak) before it touched, from the leading corner's impulse (water 1.46 l0
-//! below the corner seemed 0.96 l0 away along its diagonal normal). The filtered peak at 4 mm
-//! is a 0.02 s impact spike that moves by a third between runs that differ in the last bits
-//! (17-29 N/m).
+//! (0.005 s before t0), |F| before it 0.030 N/m (0.1 % of the peak), Fz max 27.84 N/m at 1.678 s,
+//! the reaction form 0.967 of it there; the water crosses onto the top at 1.674 s (0.076 s before
+//! the paper's t1) and Fz falls by 97 % of its peak within 0.1 s. (`mps validate --quick` runs the
+//! same case with other output times, so other step sizes: contact 1.570 s, top_wet 1.708 s, Fz max
+//! 20.22 N/m, forms 0.975, fall 84 %.) With the cap at A = 0.1 (stop 14) the wave arrived 7.6 % low
+//! and its run-up reached the top's level without crossing, so the fall after top_wet could not be
+//! measured at 4 mm. History: with the wall particles' own pressure the forms differed by 8-23 % at
+//! the peak and the approaching water pushed the plate (up to 6 % of the peak) before it touched,
+//! from the leading corner's impulse (water 1.46 l0 below the corner seemed 0.96 l0 away along its
+//! diagonal normal). The filtered peak at 4 mm is a 0.02 s impact spike that moves by a third
+//! between runs that differ in the last bits (17-29 N/m).
 
 use crate::common::{fluid_count, simulation};
 use mps::case::Case;
@@ -108,12 +107,13 @@ fn solitary_wave_on_the_plate_forces_and_stages() {
         let fz_reaction = event(&events, "fz_reaction_at_fz_max_N_per_m");
         // the measurements of `mps validate` (src/validate/plate.rs)
         let before = force_before_contact(&rows, contact);
-        let drop = top_wet.map(|tw| fall_after_top_wet(&rows, tw));
+        let tw = top_wet.expect("the water reaches the plate's top face (a top_wet_s event)");
+        let drop = fall_after_top_wet(&rows, tw);
         let ratio = fz_reaction / fz_max;
         eprintln!(
-            "first contact {contact:.3} s (paper t0 {t0}), top wet {top_wet:?} s, \
+            "first contact {contact:.3} s (paper t0 {t0}), top wet {tw} s, \
          Fz max {fz_max:.2} N/m at {fz_max_t:.3} s (reaction form {fz_reaction:.2}, ratio \
-         {ratio:.3}), |F| before contact {before:.3} N/m, fall after top wet {drop:?} N/m"
+         {ratio:.3}), |F| before contact {before:.3} N/m, fall after top wet {drop} N/m"
         );
         assert!(
             before < BEFORE_CONTACT * fz_max,
@@ -127,9 +127,6 @@ fn solitary_wave_on_the_plate_forces_and_stages() {
             fz_max > 0.0 && fz_max_t > contact,
             "Fz rises after contact to a positive maximum"
         );
-        let (Some(tw), Some(drop)) = (top_wet, drop) else {
-            panic!("the water never reached the plate's top face (no top_wet_s event)");
-        };
         assert!(
             drop >= 0.3 * fz_max,
             "after top_wet ({tw} s) Fz falls by {drop}, at least 30 % of its maximum {fz_max}, \
