@@ -104,10 +104,10 @@ pub struct ShiftingParams {
     /// A = clamp(flow_coefficient |V_i| dt / l0, coefficient, max_coefficient). At 0.01 the
     /// shift itself stirs the still tank of case 1 after ~4 s (the mid-depth pressure's
     /// standard deviation over a second grows from 0.1 Pa to 40-67 Pa of 553, the largest
-    /// speed at 7 s 3.5e-3 m/s); at 0.001 it stays at 0.0 Pa, 2.2e-4 m/s. 0.001 was held back
-    /// by the 4 mm plate test's force forms parting by 21 % at the peak, a fault of the old
-    /// force measurement (with today's, 1.6 %): not yet retried as the default (README,
-    /// "Scheme comparison").
+    /// speed at 7 s 3.5e-3 m/s; at 0.001 it stays at 0.0 Pa, 2.2e-4 m/s. 0.001 is held back
+    /// by the 4 mm plate test: retried at stop 16, the forms agree (0.984 at the peak) but the
+    /// force before contact reaches 1.07 % of the peak, over the 1 % bound (README, "Scheme
+    /// comparison").
     pub coefficient: f64,
     /// Part of A that grows with the distance a particle travels in the step (Xu et al. 2009):
     /// a flowing region is kept ordered, a still one is left alone.
@@ -122,6 +122,25 @@ pub struct ShiftingParams {
     pub max_shift: f64,
     /// Carry the velocity with the shift to first order: V_i += (grad V)_i dr_i.
     pub velocity_correction: bool,
+    /// Which particles get only the tangential part of the shift (the part along the local
+    /// surface normal removed; the normal is the particle's own grad C, so none is left).
+    pub tangential_band: TangentialBand,
+}
+
+/// The particles near the free surface whose shift is made tangential (`method.shifting`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TangentialBand {
+    /// The free-surface particles and every fluid particle within the shifting radius of one
+    /// (the default; Lind et al. 2012): the top two layers or so are not shifted at all.
+    SurfaceAndNeighbours,
+    /// The free-surface particles only: the layer under the surface is shifted in full and
+    /// closes up on the surface layer. Measured (stop 16, l0 = 4 mm): the piston wave's crest at
+    /// 0.61 m -1.7 % of H against -5.1 %, but it arrives 0.022 s late (0.006 s) and 6 % wide, and
+    /// the first sloshing mode of case 1 (l0 = 5 mm) *grows* 28 % in 3 s (the default: -10 %),
+    /// its period -2.2 % (-0.4 %): the outward shift under the surface feeds energy into a
+    /// wave. Not the default.
+    Surface,
 }
 
 impl Default for ShiftingParams {
@@ -133,6 +152,7 @@ impl Default for ShiftingParams {
             max_coefficient: 0.3,
             max_shift: 0.2,
             velocity_correction: false,
+            tangential_band: TangentialBand::SurfaceAndNeighbours,
         }
     }
 }

@@ -2,13 +2,17 @@
 //! as the height of the water column connected to the bed there. The column is the volume of
 //! the fluid particles near the station, weighted by a hat function of half-width 3 l0 in x
 //! (and y), counting upward from the lowest particle and stopping at the first vertical gap wider
-//! than 1.5 l0: spray and droplets above the surface are not the surface.
+//! than the number-density radius, 2.1 l0: a particle that far above the one below it does not
+//! interact with the water (spray, droplets), one nearer does (at l0 = 2 mm the top layer of a
+//! crest rode 1.6 l0 above the next, and a 1.5 l0 rule dropped it for 36 ms).
 
 use super::{Probe, ProbeContext};
 use crate::particles::{Kind, Particles};
 
 /// Half-width of the gauge's hat window, in l0.
 const HALF_WIDTH: f64 = 3.0;
+/// Widest vertical gap inside the connected column, in l0 (the default number-density radius).
+const CONNECTED_GAP: f64 = 2.1;
 
 /// A wave gauge writing `eta_m`.
 #[derive(Debug, Clone)]
@@ -50,7 +54,7 @@ impl<const D: usize> WaveGauge<D> {
             }
         }
         self.column.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let gap = 1.5 * l0;
+        let gap = CONNECTED_GAP * l0;
         let mut height = 0.0;
         let mut last = f64::NEG_INFINITY;
         for &(z, v) in &self.column {
@@ -268,5 +272,19 @@ mod tests {
         // a particle just on top of the surface is water
         p.push([0.2, 0.112 + 0.5 * l0], Kind::Fluid, -1, [0.0; 2]);
         assert!(g.column_height(&p, l0) > base);
+        // so is a layer riding 2 l0 above the top particles' centres (within the
+        // number-density radius), and the droplet stays out
+        let mut p = water(l0, 0.112, 0.0);
+        for i in 0..100 {
+            let x = (i as f64 + 0.5) * l0;
+            p.push([x, 0.112 + 1.5 * l0], Kind::Fluid, -1, [0.0; 2]);
+        }
+        let lifted = g.column_height(&p, l0);
+        assert!(
+            (lifted - base - l0).abs() < 1e-12,
+            "{lifted} vs {base} + l0"
+        );
+        p.push([0.2, 0.112 + 4.0 * l0], Kind::Fluid, -1, [0.0; 2]);
+        assert_eq!(g.column_height(&p, l0), lifted);
     }
 }

@@ -1,13 +1,14 @@
 //! Particle shifting (Lind et al. 2012, free-surface aware; strength growing with the distance
 //! travelled in the step, Xu et al. 2009): dr_i = -A l0^2 grad C_i with
-//! grad C_i = (D/n0) sum_j r_ij / |r_ij|^2 W(r_ij); at and next to the free surface only the
-//! tangential part is applied, so the surface does not diffuse outward. With
+//! grad C_i = (D/n0) sum_j r_ij / |r_ij|^2 W(r_ij); at the free surface and (by default,
+//! `tangential_band`) next to it only the tangential part is applied, so the surface does not
+//! diffuse outward. With
 //! `velocity_correction` the velocity is carried to the new position to first order,
 //! V_i += G_i dr_i (G the corrected velocity gradient; Lind et al. 2012), so the shift moves the
 //! particles, not the flow.
 
 use crate::dim::{self, Matrix, Vector};
-use crate::method::ShiftingParams;
+use crate::method::{ShiftingParams, TangentialBand};
 use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
 use crate::particles::{Kind, Particles};
@@ -29,6 +30,7 @@ pub fn shift<const D: usize>(
     let n0 = ops.n0();
     let max = params.max_shift * l0;
     buf.resize(p.len(), [0.0; D]);
+    let band_includes_neighbours = params.tangential_band == TangentialBand::SurfaceAndNeighbours;
     let pr: &Particles<D> = p;
     buf.par_iter_mut()
         .enumerate()
@@ -49,7 +51,8 @@ pub fn shift<const D: usize>(
                 let r = nb.r[q];
                 let rij = dim::sub(&pr.pos[j], &pr.pos[i]);
                 dim::axpy(&mut grad_c, w / (r * r), &rij);
-                near_surface |= pr.surface[j] && pr.kind[j] == Kind::Fluid;
+                near_surface |=
+                    band_includes_neighbours && pr.surface[j] && pr.kind[j] == Kind::Fluid;
             }
             let grad_c = dim::scale(&grad_c, D as f64 / n0);
             let travel = dim::norm(&pr.vel[i]) * dt / l0;

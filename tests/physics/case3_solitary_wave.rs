@@ -75,7 +75,8 @@ fn piston_wave_at_the_first_gauge_matches_the_theory() {
             "gauge {x}: crest {eta:.5} m (H {SOLITARY_HEIGHT}) at {t:.4} s (theory {t_theory:.4}), \
          half-height duration {width:.4} s (theory {width_theory:.4})"
         );
-        // measured (stop 15): crest -5.1 %, arrival +0.006 s, half-height duration +4.3 %
+        // measured (stop 16, gauge gap 2.1 l0): crest -4.9 %, arrival +0.006 s, half-height
+        // duration +4.2 % (stop 15, gap 1.5 l0: -5.1 %, +0.006 s, +4.3 %)
         assert!(
             (eta - SOLITARY_HEIGHT).abs() < 0.06 * SOLITARY_HEIGHT,
             "crest {eta} within 6 % of H"
@@ -135,7 +136,8 @@ fn solitary_initial_condition_propagates_with_its_height_and_speed() {
     })
 }
 
-/// Case 3 in a 1 m tank at l0 = 0.0114 m (10 layers over the depth), 2D and 3D (0.2 m wide).
+/// Case 3 in a 1 m tank at l0 = 0.0114 m (10 layers over the depth), 2D and 3D (0.2 m wide),
+/// to 1.4 s.
 fn coarse_case(dim: u8) -> Case {
     let l0 = 0.0114;
     let mut c = solitary_wave(dim, l0);
@@ -144,8 +146,13 @@ fn coarse_case(dim: u8) -> Case {
     c.water[0].max[0] = length;
     // four solid layers in the piston
     c.solid[0].min[0] = -4.0 * l0;
+    // walls and piston 0.18 m high (the crest reaches 0.148 m): 11 % fewer particles in 3D
+    c.tank.height = 0.18;
+    let top = c.solid[0].max.len() - 1;
+    c.solid[0].max[top] = c.tank.height;
     c.probes.gauge.truncate(1);
-    c.end_time = 1.5;
+    // the crest passes 0.61 m at ~1.26-1.27 s and falls below 80 % of its height 0.1 s later
+    c.end_time = 1.4;
     c
 }
 
@@ -176,7 +183,7 @@ fn three_d_tank_centre_line_gauge_matches_2d() {
         }
         let ((t2, h2), (t3, h3)) = (crests[0], crests[1]);
         eprintln!("crest at {x} m: 2D {h2:.5} m at {t2:.4} s, 3D {h3:.5} m at {t3:.4} s");
-        // measured: 3D 0.5 % below 2D, 0.012 s later
+        // measured (stop 16): 2D 0.03304 m at 1.2574 s, 3D 0.03331 m (+0.8 %) at 1.2698 s
         assert!(
             (h3 / h2 - 1.0).abs() < 0.05,
             "3D crest {h3} vs 2D {h2} within 5 %"
