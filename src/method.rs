@@ -139,7 +139,7 @@ pub enum TangentialBand {
     /// 0.61 m -1.7 % of H against -5.1 %, but it arrives 0.022 s late (0.006 s) and 6 % wide, and
     /// the first sloshing mode of case 1 (l0 = 5 mm) *grows* 28 % in 3 s (the default: -10 %),
     /// its period -2.2 % (-0.4 %): the outward shift under the surface feeds energy into a
-    /// wave. Not the default.
+    /// wave (with `velocity_correction` as well it still grows 25 %). Not the default.
     Surface,
 }
 
