@@ -423,3 +423,65 @@ fn shifting_with_velocity_correction_carries_a_linear_field() {
     check::<2>(20);
     check::<3>(9);
 }
+
+/// The shift near a free surface (`method.shifting.tangential_band`), on a still lattice block
+/// whose top row is marked as the surface: the surface particles are never shifted across the
+/// surface; with the default band the row under them is not shifted either, with `surface`
+/// it is pushed up towards the surface row (its support lacks the layer above the surface).
+#[test]
+fn shifting_next_to_the_surface_follows_the_tangential_band() {
+    use mps::method::{ShiftingParams, TangentialBand};
+    use mps::step::shifting::shift;
+    let side = 13;
+    let column = side / 2;
+    for band in [
+        TangentialBand::SurfaceAndNeighbours,
+        TangentialBand::Surface,
+    ] {
+        let mut lat = lattice::<2>(side, 0.0);
+        for i in 0..lat.p.len() {
+            lat.p.surface[i] = lat.idx[i][1] == side - 1;
+        }
+        let s = setup(&lat, 2.1, 2.1);
+        let params = ShiftingParams {
+            coefficient: 0.1,
+            tangential_band: band,
+            ..ShiftingParams::default()
+        };
+        let before = lat.p.pos.clone();
+        let (mut grad, mut buf) = (vec![], vec![]);
+        shift(
+            &s.ops, &s.nb, &s.w_small, &mut lat.p, &params, 1e-3, &mut grad, &mut buf,
+        );
+        let moved = |row: usize| {
+            let i = (0..lat.p.len())
+                .find(|&i| lat.idx[i] == [column, row])
+                .unwrap();
+            [
+                (lat.p.pos[i][0] - before[i][0]) / L0,
+                (lat.p.pos[i][1] - before[i][1]) / L0,
+            ]
+        };
+        let top = moved(side - 1);
+        assert!(
+            top[0].abs() < 1e-12 && top[1].abs() < 1e-12,
+            "{band:?}: a surface particle is not shifted across the surface: {top:?}"
+        );
+        let under = moved(side - 2);
+        eprintln!("{band:?}: the row under the surface moved {under:?} l0");
+        assert!(
+            under[0].abs() < 1e-12,
+            "{band:?}: no sideways shift mid-block: {under:?}"
+        );
+        match band {
+            TangentialBand::SurfaceAndNeighbours => assert!(
+                under[1].abs() < 1e-12,
+                "the row under the surface is not shifted: {under:?}"
+            ),
+            TangentialBand::Surface => assert!(
+                under[1] > 1e-4,
+                "the row under the surface closes up on it: {under:?}"
+            ),
+        }
+    }
+}
