@@ -182,6 +182,7 @@ pub fn case_probes<const D: usize>(case: &Case) -> Vec<Box<dyn Probe<D>>> {
             g.name.clone(),
             [g.x, y],
             case.depth(),
+            case.method.re_number_density,
         )));
     }
     for p in &case.probes.pressure {

@@ -12,9 +12,13 @@ mps=target/release/mps
 cargo build --release -q
 mkdir -p runs/bench-scaling
 steps=10
-for spec in "2 0.0054" "2 0.0017" "2 0.00054" "3 0.0075" "3 0.0035"; do
+# dim, l0, the solvers (Jacobi CG only where its iterations stay in the hundreds)
+for spec in "2 0.0054 cg-sa cg-amg cg-jacobi" "2 0.0017 cg-sa cg-amg cg-jacobi" "2 0.00054 cg-sa cg-amg" \
+  "3 0.0075 cg-sa cg-amg cg-jacobi" "3 0.0035 cg-sa cg-amg"; do
   set -- $spec
   dim=$1 l0=$2
+  shift 2
+  kinds="$*"
   case " $dims " in *" $dim "*) ;; *) continue ;; esac
   # the Courant step from rest: 0.2 l0 / sqrt(g 0.3)
   end=$(python3 -c "print($steps * 0.2 * $l0 / (9.81 * 0.3) ** 0.5)")
@@ -31,8 +35,6 @@ s = s.replace("min = [0.0, 0.0]", "min = [0.0, 0.0, 0.0]").replace("max = [0.6, 
 s = s.split("[[probes.pressure]]")[0]
 sys.stdout.write(s)' > "$case_file"
   fi
-  kinds="cg-sa cg-amg"
-  case "$l0" in 0.00054|0.0035) ;; *) kinds="$kinds cg-jacobi" ;; esac
   for kind in $kinds; do
     echo "== ${dim}D l0 = $l0, $kind"
     /usr/bin/time -f "peak RSS %M KiB, wall %e s" $mps bench "$case_file" --set l0=$l0 --set end_time=$end \

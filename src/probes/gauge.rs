@@ -2,17 +2,15 @@
 //! as the height of the water column connected to the bed there. The column is the volume of
 //! the fluid particles near the station, weighted by a hat function of half-width 3 l0 in x
 //! (and y), counting upward from the lowest particle and stopping at the first vertical gap wider
-//! than the number-density radius, 2.1 l0: a particle that far above the one below it does not
-//! interact with the water (spray, droplets), one nearer does (at l0 = 2 mm the top layer of a
-//! crest rode 1.6 l0 above the next, and a 1.5 l0 rule dropped it for 36 ms).
+//! than the case's number-density radius (2.1 l0 by default): a particle that far above the one
+//! below it does not interact with the water (spray, droplets), one nearer does (at l0 = 2 mm the
+//! top layer of a crest rode 1.6 l0 above the next, and a 1.5 l0 rule dropped it for 36 ms).
 
 use super::{Probe, ProbeContext};
 use crate::particles::{Kind, Particles};
 
 /// Half-width of the gauge's hat window, in l0.
 const HALF_WIDTH: f64 = 3.0;
-/// Widest vertical gap inside the connected column, in l0 (the default number-density radius).
-const CONNECTED_GAP: f64 = 2.1;
 
 /// A wave gauge writing `eta_m`.
 #[derive(Debug, Clone)]
@@ -22,15 +20,19 @@ pub struct WaveGauge<const D: usize> {
     pub station: [f64; 2],
     /// Still-water depth (m).
     pub depth: f64,
+    /// Widest vertical gap inside the connected column, in l0: the number-density radius.
+    pub connected_gap: f64,
     column: Vec<(f64, f64)>,
 }
 
 impl<const D: usize> WaveGauge<D> {
-    pub fn new(name: impl Into<String>, station: [f64; 2], depth: f64) -> Self {
+    /// `connected_gap`: the case's `method.re_number_density` (in l0).
+    pub fn new(name: impl Into<String>, station: [f64; 2], depth: f64, connected_gap: f64) -> Self {
         Self {
             name: name.into(),
             station,
             depth,
+            connected_gap,
             column: vec![],
         }
     }
@@ -54,7 +56,7 @@ impl<const D: usize> WaveGauge<D> {
             }
         }
         self.column.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let gap = CONNECTED_GAP * l0;
+        let gap = self.connected_gap * l0;
         let mut height = 0.0;
         let mut last = f64::NEG_INFINITY;
         for &(z, v) in &self.column {
@@ -198,7 +200,7 @@ mod tests {
         let l0 = 0.004;
         for shift in [0.0, 0.3 * l0, 0.77 * l0] {
             let p = water(l0, 0.112, shift);
-            let mut g = WaveGauge::<2>::new("g", [0.2013, 0.0], 0.112);
+            let mut g = WaveGauge::<2>::new("g", [0.2013, 0.0], 0.112, 2.1);
             let eta = g.column_height(&p, l0) - 0.112;
             assert!(eta.abs() < 1e-12, "shift {shift}: eta {eta}");
         }
@@ -265,7 +267,7 @@ mod tests {
     fn a_droplet_above_the_gauge_is_not_the_surface() {
         let l0 = 0.004;
         let mut p = water(l0, 0.112, 0.0);
-        let mut g = WaveGauge::<2>::new("g", [0.2, 0.0], 0.112);
+        let mut g = WaveGauge::<2>::new("g", [0.2, 0.0], 0.112, 2.1);
         let base = g.column_height(&p, l0);
         p.push([0.2, 0.112 + 3.0 * l0], Kind::Fluid, -1, [0.0; 2]);
         assert_eq!(g.column_height(&p, l0), base);

@@ -55,7 +55,7 @@ pub fn gauge_records<const D: usize>(
 ) -> Vec<Vec<(f64, f64)>> {
     let mut gauges: Vec<WaveGauge<D>> = stations
         .iter()
-        .map(|&s| WaveGauge::new("g", s, depth))
+        .map(|&s| WaveGauge::new("g", s, depth, sim.method.re_number_density))
         .collect();
     let mut records = vec![vec![]; stations.len()];
     let mut k = 0usize;
