@@ -1,6 +1,7 @@
 //! Every choice of the method (method.md sections 3-6 and 10) as a setting, with named schemes.
 
 use crate::kernel::KernelKind;
+use crate::linsolve::Reuse;
 use serde::{Deserialize, Serialize};
 
 /// Form of the pressure gradient (Eq. 4 and its alternatives).
@@ -224,6 +225,29 @@ pub struct SolverParams {
     /// `cg-sa`: coarsen until a level has at most this many unknowns; it is solved exactly
     /// (dense Cholesky).
     pub sa_coarse_size: usize,
+    /// `cg-sa`: rebuild the hierarchy at the latest after this many solves (1: every step).
+    pub sa_max_reuse: usize,
+    /// `cg-sa`: rebuild the hierarchy once a solve takes more than this many times the
+    /// iterations of the solve that built it.
+    pub sa_rebuild_growth: f64,
+}
+
+impl SolverParams {
+    /// When `cg-amg` rebuilds its hierarchy.
+    pub fn amg_reuse(&self) -> Reuse {
+        Reuse {
+            max: self.amg_max_reuse,
+            growth: self.amg_rebuild_growth,
+        }
+    }
+
+    /// When `cg-sa` rebuilds its hierarchy.
+    pub fn sa_reuse(&self) -> Reuse {
+        Reuse {
+            max: self.sa_max_reuse,
+            growth: self.sa_rebuild_growth,
+        }
+    }
 }
 
 impl Default for SolverParams {
@@ -238,6 +262,8 @@ impl Default for SolverParams {
             sa_theta: 0.08,
             sa_smoother_degree: 3,
             sa_coarse_size: 500,
+            sa_max_reuse: 1,
+            sa_rebuild_growth: 1.5,
         }
     }
 }

@@ -445,7 +445,10 @@ fn run_dim<const D: usize>(
             let due = sim.step > ck_step
                 && ((every > 0 && sim.step >= ck_step + every)
                     || (wall_every > 0.0 && ck_wall.elapsed().as_secs_f64() >= wall_every));
-            if signal != 0 || due {
+            // a checkpoint waits (a few steps at most) for a step that builds its multigrid
+            // hierarchy afresh, as the restart does: so the restart repeats the run to the bit
+            let fresh = sim.pressure.solver.builds_next(&sim.method.solver);
+            if (signal != 0 || due) && fresh {
                 prog.elapsed_s = wall(&started);
                 prog.snapshots = snaps.entries().to_vec();
                 prog.warnings = warnings.clone();

@@ -160,6 +160,36 @@ fn negative_tank_length_is_refused() {
     assert_refused(&o, &out, &["tank.length", "still-water"]);
 }
 
+#[test]
+fn a_hierarchy_reuse_of_zero_or_a_growth_below_one_is_refused() {
+    for (set, key) in [
+        ("method.solver.sa_max_reuse=0", "method.solver.sa_max_reuse"),
+        (
+            "method.solver.sa_rebuild_growth=0.5",
+            "method.solver.sa_rebuild_growth",
+        ),
+        (
+            "method.solver.amg_max_reuse=0",
+            "method.solver.amg_max_reuse",
+        ),
+    ] {
+        let s = Scratch::new("reuse");
+        let out = s.path("out");
+        let o = mps(
+            &[
+                "run",
+                "still-water",
+                "--set",
+                set,
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            &s.0,
+        );
+        assert_refused(&o, &out, &[key, "still-water"]);
+    }
+}
+
 // (d) water outside the tank
 
 #[test]

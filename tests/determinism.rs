@@ -2,6 +2,8 @@
 //! a fixed order, with the default solvers (`auto`: in 2D `cg-sa`, CG preconditioned by our own
 //! parallel smoothed-aggregation multigrid, also with three levels; in 3D `cg-amg`, the
 //! `algebra_linear` hierarchy), with `cg-amg` in 2D and `cg-sa` in 3D, and the particle reordering.
+//! With `sa_max_reuse` above 1 the `cg-sa` hierarchy is carried over steps: when it is rebuilt
+//! depends only on iteration counts, so on no thread count.
 
 use mps::case::{Case, presets};
 use mps::method::SolverKind;
@@ -34,7 +36,8 @@ fn run<const D: usize>(case: &Case, threads: usize, steps: usize) -> (Vec<u64>, 
     })
 }
 
-fn check<const D: usize>(case: &Case, steps: usize) {
+/// Check `steps` steps on 1 and 2 threads; the hierarchies built.
+fn check<const D: usize>(case: &Case, steps: usize) -> usize {
     let (one, builds, iterations) = run::<D>(case, 1, steps);
     let (two, _, _) = run::<D>(case, 2, steps);
     assert!(builds >= 1 && iterations > 0);
@@ -45,6 +48,7 @@ fn check<const D: usize>(case: &Case, steps: usize) {
         "{D}D: {} values identical after {steps} steps ({builds} hierarchies, {iterations} PPE iterations)",
         one.len()
     );
+    builds
 }
 
 #[test]
@@ -70,6 +74,13 @@ fn dam_break_2d_with_three_sa_levels_is_bit_identical_on_1_and_2_threads() {
     // a coarsest level small enough that the 2D case has three levels
     case.method.solver.sa_coarse_size = 100;
     check::<2>(&case, 60);
+    // and with the hierarchy carried over steps (at most 10)
+    case.method.solver.sa_max_reuse = 10;
+    let builds = check::<2>(&case, 60);
+    assert!(
+        (6..60).contains(&builds),
+        "{builds} hierarchies in 60 steps"
+    );
 }
 
 #[test]

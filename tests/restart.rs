@@ -121,3 +121,46 @@ fn a_restarted_run_is_bit_identical_and_checkpoints_are_safe() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+/// With a multigrid hierarchy carried over steps (`cg-sa`, rebuilt at the latest every 7
+/// solves; a coarsest level of 50 so that this small case has levels), a checkpoint waits for
+/// a step that builds the hierarchy afresh, as the restart does: the restarted run is still
+/// the same to the last bit.
+#[test]
+fn a_restart_with_a_carried_hierarchy_is_bit_identical() {
+    let c = load_spec(
+        "dam-break",
+        &[
+            "l0=0.0146".into(),
+            "end_time=0.3".into(),
+            "output.checkpoint_steps=25".into(),
+            "method.solver.sa_coarse_size=50".into(),
+            "method.solver.sa_max_reuse=7".into(),
+        ],
+    )
+    .expect("a valid case");
+    let full = folder("carried-full");
+    run_case(&c, &opts(&full, false), &mut |_| {}).expect("the full run completes");
+    let part = folder("carried-part");
+    let stop = Arc::new(AtomicUsize::new(0));
+    let flag = stop.clone();
+    let mut o = opts(&part, false);
+    o.stop = Some(stop);
+    let r = run_case(&c, &o, &mut |p| {
+        if p.steps >= 100 {
+            flag.store(15, Ordering::SeqCst);
+        }
+    });
+    match r {
+        // seen at step 100 (progress is reported every 20 steps), the checkpoint waits for
+        // the next build, at most the 7 solves of a hierarchy (here built at steps 1, 8, ...,
+        // 99, 106 unless the iterations grow: not after step 100)
+        Err(RunError::Interrupted { step, .. }) => assert!((101..=107).contains(&step), "{step}"),
+        other => panic!("expected an interruption, got {other:?}"),
+    }
+    run_case(&c, &opts(&part, true), &mut |_| {}).expect("the restart completes");
+    compare_runs(&full, &part, &[]);
+    for d in [full, part] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}

@@ -350,6 +350,23 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
             "expected 1 to 4000 (the coarsest level is a dense matrix)".into(),
         );
     }
+    for (key, max, growth) in [
+        ("amg", m.solver.amg_max_reuse, m.solver.amg_rebuild_growth),
+        ("sa", m.solver.sa_max_reuse, m.solver.sa_rebuild_growth),
+    ] {
+        if max == 0 {
+            return fail(
+                &format!("method.solver.{key}_max_reuse"),
+                "expected at least 1 (1: a new hierarchy every step)".into(),
+            );
+        }
+        if !(growth >= 1.0 && growth.is_finite()) {
+            return fail(
+                &format!("method.solver.{key}_rebuild_growth"),
+                "expected a number >= 1 (a ratio of iteration counts)".into(),
+            );
+        }
+    }
     if !(m.shifting.coefficient >= 0.0 && m.shifting.max_shift >= 0.0) {
         return fail(
             "method.shifting",

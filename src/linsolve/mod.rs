@@ -1,6 +1,7 @@
 //! Linear solvers of the pressure equation: a report, a typed error, interchangeable backends.
 
 mod amg;
+mod carry;
 mod cg;
 mod csr;
 mod direct;
@@ -8,6 +9,7 @@ mod multigrid;
 mod reduce;
 
 pub use amg::AmgPreconditioner;
+pub use carry::{Carry, Reuse};
 pub use cg::{CgWork, Jacobi, Preconditioner, conjugate_gradient};
 pub use csr::CsrMatrix;
 pub use direct::cholesky_solve;
@@ -46,16 +48,29 @@ pub enum SolverError {
 pub struct Solver {
     /// The carried multigrid hierarchy of `cg-amg` (its counters are read by the benchmark).
     pub amg: AmgPreconditioner,
-    /// The smoothed-aggregation hierarchy of `cg-sa`, rebuilt every solve.
+    /// The smoothed-aggregation hierarchy of `cg-sa`.
     pub sa: SmoothedAggregation,
     work: cg::CgWork,
     jacobi: Jacobi,
+    /// The initial guess of a solve with a carried hierarchy (for its retry).
+    x0: Vec<f64>,
 }
 
 impl Solver {
     /// The particles were renumbered (`new_of_old[old] = new`): a carried hierarchy follows.
     pub fn renumbered(&mut self, new_of_old: &[u32]) {
-        self.amg.renumber(new_of_old);
+        self.amg.carry.renumber(new_of_old);
+        self.sa.carry.renumber(new_of_old);
+    }
+
+    /// Whether the next solve builds its multigrid hierarchy afresh (a point from which a
+    /// restart, whose solver starts with none, repeats the run to the last bit).
+    pub fn builds_next(&self, params: &SolverParams) -> bool {
+        match params.kind {
+            SolverKind::CgAmg => self.amg.builds_next(params.amg_reuse()),
+            SolverKind::CgSa | SolverKind::Auto => self.sa.builds_next(params.sa_reuse()),
+            SolverKind::CgJacobi | SolverKind::Direct => true,
+        }
     }
 
     /// Solve `a x = b`, `x` holding the initial guess; unknown u is particle `ids[u]` (which
@@ -73,37 +88,50 @@ impl Solver {
                 self.jacobi.setup(a)?;
                 conjugate_gradient(a, b, x, params, &mut self.jacobi, &mut self.work)
             }
-            SolverKind::CgAmg => {
-                let amg = &mut self.amg;
-                let stale = !amg.has_hierarchy() || amg.solves_since_build >= params.amg_max_reuse;
-                if stale {
-                    amg.build(a, ids, params.amg_coarsening)?;
-                } else {
-                    amg.carry(a, ids);
+            SolverKind::CgAmg | SolverKind::CgSa | SolverKind::Auto => {
+                if self.builds_next(params) {
+                    return self.multigrid(params, a, b, x, ids);
                 }
-                let report = conjugate_gradient(a, b, x, params, amg, &mut self.work)?;
-                if stale {
-                    amg.base_iterations = report.iterations;
-                }
-                amg.solves_since_build += 1;
-                if report.iterations as f64
-                    > params.amg_rebuild_growth * amg.base_iterations.max(1) as f64
-                {
-                    // rebuild at the next solve
-                    amg.invalidate();
-                }
-                Ok(report)
-            }
-            // `auto` is resolved by the simulation (by dimension); a bare solve takes `cg-sa`
-            SolverKind::CgSa | SolverKind::Auto => {
-                self.sa.build(a, &params.into())?;
-                let mut cycle = SaCycle {
-                    a,
-                    sa: &mut self.sa,
-                };
-                conjugate_gradient(a, b, x, params, &mut cycle, &mut self.work)
+                // a carried hierarchy that fails is rebuilt for this system, and the solve
+                // repeated from the same initial guess
+                self.x0.clear();
+                self.x0.extend_from_slice(x);
+                self.multigrid(params, a, b, x, ids).or_else(|_| {
+                    self.amg.carry.invalidate();
+                    self.sa.carry.invalidate();
+                    x.copy_from_slice(&self.x0);
+                    self.multigrid(params, a, b, x, ids)
+                })
             }
             SolverKind::Direct => cholesky_solve(a, b, x),
         }
+    }
+
+    /// One multigrid-preconditioned CG solve (`cg-amg`, or `cg-sa` for `auto`), the hierarchy
+    /// built or carried as the settings say.
+    fn multigrid(
+        &mut self,
+        params: &SolverParams,
+        a: &CsrMatrix,
+        b: &[f64],
+        x: &mut [f64],
+        ids: &[u32],
+    ) -> Result<SolveReport, SolverError> {
+        if params.kind == SolverKind::CgAmg {
+            let reuse = params.amg_reuse();
+            let built = self.amg.prepare(a, ids, params.amg_coarsening, reuse)?;
+            let report = conjugate_gradient(a, b, x, params, &mut self.amg, &mut self.work)?;
+            self.amg.carry.solved(&report, built, reuse);
+            return Ok(report);
+        }
+        let reuse = params.sa_reuse();
+        let built = self.sa.prepare(a, ids, &params.into(), reuse)?;
+        let mut cycle = SaCycle {
+            a,
+            sa: &mut self.sa,
+        };
+        let report = conjugate_gradient(a, b, x, params, &mut cycle, &mut self.work)?;
+        self.sa.carry.solved(&report, built, reuse);
+        Ok(report)
     }
 }

@@ -23,7 +23,9 @@
 //! the peak and the approaching water pushed the plate (up to 6 % of the peak) before it touched,
 //! from the leading corner's impulse (water 1.46 l0 below the corner seemed 0.96 l0 away along its
 //! diagonal normal). The filtered peak at 4 mm is a 0.02 s impact spike that moves by a third
-//! between runs that differ in the last bits (17-29 N/m).
+//! between runs that differ in the last bits (17-29 N/m), and so does the crossing onto the
+//! top: six runs differing only in the pressure solver's last digits (stop 17, BENCHMARKS.md)
+//! put `top_wet_s` at 1.674-1.772 s or nowhere, and the fall after it passes in four.
 
 use crate::common::{fluid_count, simulation};
 use mps::case::Case;

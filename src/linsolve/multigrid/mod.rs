@@ -1,5 +1,6 @@
-//! Smoothed-aggregation algebraic multigrid on our own CSR matrices, built in parallel every
-//! solve, applied as one symmetric V-cycle that preconditions CG (`cg-sa`).
+//! Smoothed-aggregation algebraic multigrid on our own CSR matrices, built in parallel,
+//! applied as one symmetric V-cycle that preconditions CG (`cg-sa`); the hierarchy may be
+//! carried over later systems (`carry.rs`), the matrix it was built for kept with it.
 //!
 //! Set-up per level: strength of connection, greedy aggregation (serial, O(nnz)), smoothed
 //! prolongator, Galerkin product R A P (row-parallel), Chebyshev smoother bounds; until a level
@@ -9,6 +10,7 @@
 
 mod aggregate;
 mod assemble;
+mod carried;
 mod coarse;
 mod cycle;
 mod galerkin;
@@ -16,10 +18,12 @@ mod prolongation;
 mod smoother;
 mod strength;
 
+use super::carry::{Carry, Reuse};
 use super::cg::Preconditioner;
 use super::{CsrMatrix, SolverError};
 use crate::method::SolverParams;
 use assemble::Piece;
+use carried::CarriedFine;
 use coarse::DenseCholesky;
 use cycle::{CoarseSolve, Level, vcycle};
 use rayon::prelude::*;
@@ -90,6 +94,9 @@ pub struct SmoothedAggregation {
     filtered: Vec<f64>,
     ap: CsrMatrix,
     pieces: Vec<Piece>,
+    /// The finest level refreshed for the current matrix, when the hierarchy is carried.
+    fine: CarriedFine,
+    pub carry: Carry,
     /// Hierarchies built so far.
     pub builds: usize,
     pub timing: SaTiming,
@@ -130,6 +137,36 @@ impl SmoothedAggregation {
     /// Unknowns of each level, the finest first, the coarsest (solved exactly) last.
     pub fn level_sizes(&self) -> &[usize] {
         &self.sizes
+    }
+
+    /// Whether the next [`SmoothedAggregation::prepare`] builds a hierarchy (a single-level one,
+    /// the dense solve of a small system, is never carried).
+    pub fn builds_next(&self, reuse: Reuse) -> bool {
+        self.used == 0 || self.carry.stale(reuse)
+    }
+
+    /// Build a hierarchy for `a` (unknown u is particle `ids[u]`) or carry the held one over
+    /// to it, as `reuse` says; true if it built one.
+    pub fn prepare(
+        &mut self,
+        a: &CsrMatrix,
+        ids: &[u32],
+        s: &SaSettings,
+        reuse: Reuse,
+    ) -> Result<bool, SolverError> {
+        // without the particles' identities (`ids` not one per unknown) nothing is carried
+        if ids.len() == a.n && !self.builds_next(reuse) {
+            let clock = Instant::now();
+            self.carry.carry(ids);
+            positive_diagonal(a, &mut self.diag)?;
+            self.fine.setup(a, &self.diag, s.degree, self.carry.map());
+            self.timing.aggregate_s += clock.elapsed().as_secs_f64();
+            return Ok(false);
+        }
+        self.carry.invalidate();
+        self.build(a, s)?;
+        self.carry.built(ids);
+        Ok(true)
     }
 
     /// Build the hierarchy of `a` (symmetric positive definite).
@@ -189,18 +226,7 @@ impl SmoothedAggregation {
         lap(&mut self.timing.aggregate_s);
         // the coarsest level: `self.diag` is its diagonal
         let cur = self.levels[..self.used].last().map_or(a, |l| &l.ac);
-        if cur.n <= DENSE_MAX {
-            if !matches!(self.coarse, CoarseSolve::Dense(_)) {
-                self.coarse = CoarseSolve::Dense(DenseCholesky::default());
-            }
-            if let CoarseSolve::Dense(c) = &mut self.coarse {
-                c.factor(cur)?;
-            }
-        } else {
-            let mut c = Chebyshev::default();
-            c.setup(cur, &self.diag, 8);
-            self.coarse = CoarseSolve::Smooth(c);
-        }
+        setup_coarsest(cur, &self.diag, &mut self.coarse)?;
         lap(&mut self.timing.coarse_s);
         self.builds += 1;
         Ok(())
@@ -214,7 +240,30 @@ impl SmoothedAggregation {
     }
 }
 
-/// The V-cycle of a hierarchy as CG's preconditioner for the matrix it was built for.
+/// The solve of the coarsest level `a` (diagonal `diag`): an exact dense Cholesky, or a
+/// Chebyshev polynomial where coarsening stalled above `DENSE_MAX` unknowns.
+fn setup_coarsest(
+    a: &CsrMatrix,
+    diag: &[f64],
+    coarse: &mut CoarseSolve,
+) -> Result<(), SolverError> {
+    if a.n <= DENSE_MAX {
+        if !matches!(coarse, CoarseSolve::Dense(_)) {
+            *coarse = CoarseSolve::Dense(DenseCholesky::default());
+        }
+        if let CoarseSolve::Dense(c) = coarse {
+            c.factor(a)?;
+        }
+    } else {
+        let mut c = Chebyshev::default();
+        c.setup(a, diag, 8);
+        *coarse = CoarseSolve::Smooth(c);
+    }
+    Ok(())
+}
+
+/// The V-cycle of a hierarchy as CG's preconditioner for `a`: the matrix it was built for, or
+/// a later one (the finest level refreshed).
 pub struct SaCycle<'a> {
     pub a: &'a CsrMatrix,
     pub sa: &'a mut SmoothedAggregation,
@@ -222,7 +271,15 @@ pub struct SaCycle<'a> {
 
 impl Preconditioner for SaCycle<'_> {
     fn apply(&mut self, r: &[f64], z: &mut [f64]) -> Result<(), SolverError> {
-        self.sa.apply(self.a, r, z);
+        let sa = &mut *self.sa;
+        let (levels, coarse) = (&mut sa.levels[..sa.used], &mut sa.coarse);
+        let clock = Instant::now();
+        if sa.carry.is_carried() {
+            sa.fine.vcycle(self.a, r, z, levels, coarse);
+        } else {
+            vcycle(self.a, r, z, levels, coarse);
+        }
+        sa.timing.cycle_s += clock.elapsed().as_secs_f64();
         Ok(())
     }
 }

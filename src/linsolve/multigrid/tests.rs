@@ -1,5 +1,7 @@
 //! The V-cycle on 2D Poisson matrices: symmetric, CG with it matches the direct solve, the
-//! iterations hardly grow with the grid, the same bits on 1 and 2 threads, typed errors.
+//! iterations hardly grow with the grid, the same bits on 1 and 2 threads, typed errors; a
+//! hierarchy carried over to a later system stays a symmetric positive definite, effective cycle
+//! and is rebuilt on schedule.
 
 use super::*;
 use crate::linsolve::{CgWork, cholesky_solve, conjugate_gradient, det_dot};
@@ -197,4 +199,146 @@ fn an_indefinite_coarsest_matrix_is_an_error() {
     let mut sa = SmoothedAggregation::default();
     let err = sa.build(&a, &SaSettings::default()).unwrap_err();
     assert!(matches!(err, SolverError::NotPositiveDefinite(_)), "{err}");
+}
+
+/// The system of a later step: the unknowns of `a` (particle `u`) but those at `removed`
+/// (now free-surface particles), and the rows scaled as S A S with S = 1 + 0.05 noise (the
+/// particles moved); `renamed` unknowns are given new particle numbers (particles that were
+/// not unknowns before).
+fn later_system(
+    a: &CsrMatrix,
+    removed: impl Fn(usize) -> bool,
+    renamed: impl Fn(usize) -> bool,
+) -> (CsrMatrix, Vec<u32>) {
+    let keep: Vec<usize> = (0..a.n).filter(|&i| !removed(i)).collect();
+    let mut new_of = vec![u32::MAX; a.n];
+    for (u, &i) in keep.iter().enumerate() {
+        new_of[i] = u as u32;
+    }
+    let s = noise(a.n, 9);
+    let mut b = CsrMatrix {
+        n: keep.len(),
+        row_start: vec![0],
+        ..Default::default()
+    };
+    for &i in &keep {
+        for q in a.row_start[i]..a.row_start[i + 1] {
+            let j = a.col[q] as usize;
+            if new_of[j] != u32::MAX {
+                b.col.push(new_of[j]);
+                b.val
+                    .push(a.val[q] * (1.0 + 0.05 * s[i]) * (1.0 + 0.05 * s[j]));
+            }
+        }
+        b.row_start.push(b.col.len());
+    }
+    let ids = keep
+        .iter()
+        .map(|&i| {
+            if renamed(i) {
+                (a.n + i) as u32
+            } else {
+                i as u32
+            }
+        })
+        .collect();
+    (b, ids)
+}
+
+#[test]
+fn a_carried_hierarchy_preconditions_a_later_system() {
+    let m = 80;
+    let a = poisson(m);
+    let ids: Vec<u32> = (0..a.n as u32).collect();
+    // a free surface moved down two rows, a column of new unknowns, the rest moved
+    let (a2, ids2) = later_system(&a, |i| i / m >= m - 2, |i| i % m == 40);
+    let p = SolverParams {
+        sa_max_reuse: 10,
+        sa_rebuild_growth: 100.0,
+        ..params()
+    };
+    let mut solver = crate::linsolve::Solver::default();
+    let mut x = vec![0.0; a.n];
+    solver
+        .solve(&p, &a, &noise(a.n, 5), &mut x, &ids)
+        .expect("CG converges");
+    let b2 = noise(a2.n, 6);
+    let mut x2 = vec![0.0; a2.n];
+    let carried = solver
+        .solve(&p, &a2, &b2, &mut x2, &ids2)
+        .expect("CG converges with the carried hierarchy");
+    assert_eq!(solver.sa.builds, 1, "the hierarchy was carried");
+    assert!(carried.residual <= 1e-8);
+    let mut xd = vec![0.0; a2.n];
+    cholesky_solve(&a2, &b2, &mut xd).expect("SPD");
+    let scale = xd.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let diff = x2
+        .iter()
+        .zip(&xd)
+        .fold(0.0f64, |m, (u, v)| m.max((u - v).abs()));
+    assert!(
+        diff / scale < 1e-7,
+        "difference from the direct solve {:e}",
+        diff / scale
+    );
+    // it stays a good multigrid cycle: at most 1.5 times the iterations of a hierarchy built
+    // for the new system (14 against 11 here; 24 if the new unknowns had no coarse correction)
+    let mut xf = vec![0.0; a2.n];
+    let own = crate::linsolve::Solver::default()
+        .solve(&p, &a2, &b2, &mut xf, &ids2)
+        .expect("CG converges");
+    assert!(
+        2 * carried.iterations <= 3 * own.iterations,
+        "iterations: own hierarchy {}, carried {}",
+        own.iterations,
+        carried.iterations
+    );
+    // the carried cycle is symmetric positive definite (CG's requirement)
+    let (r1, r2) = (noise(a2.n, 7), noise(a2.n, 8));
+    let (mut z1, mut z2) = (vec![0.0; a2.n], vec![0.0; a2.n]);
+    let mut cycle = SaCycle {
+        a: &a2,
+        sa: &mut solver.sa,
+    };
+    cycle.apply(&r1, &mut z1).unwrap();
+    cycle.apply(&r2, &mut z2).unwrap();
+    let (pq, qp) = (det_dot(&z1, &r2), det_dot(&r1, &z2));
+    assert!(det_dot(&z1, &r1) > 0.0 && det_dot(&z2, &r2) > 0.0);
+    assert!(
+        (pq - qp).abs() < 1e-12 * pq.abs().max(qp.abs()),
+        "asymmetry {pq} {qp}"
+    );
+}
+
+#[test]
+fn the_hierarchy_is_rebuilt_after_max_reuse_solves_or_when_iterations_grow() {
+    let a = poisson(60);
+    let ids: Vec<u32> = (0..a.n as u32).collect();
+    let b = noise(a.n, 10);
+    let solve_n = |p: &SolverParams, n: usize| {
+        let mut solver = crate::linsolve::Solver::default();
+        for _ in 0..n {
+            let mut x = vec![0.0; a.n];
+            solver.solve(p, &a, &b, &mut x, &ids).expect("CG converges");
+        }
+        solver.sa.builds
+    };
+    let p = |max, growth| SolverParams {
+        sa_max_reuse: max,
+        sa_rebuild_growth: growth,
+        ..params()
+    };
+    assert_eq!(solve_n(&p(1, 1.5), 5), 5, "a new hierarchy every solve");
+    assert_eq!(solve_n(&p(3, 100.0), 7), 3, "solves 1, 4 and 7 build");
+    // the same system from zero takes the same iterations: no growth, only the cap
+    assert_eq!(solve_n(&p(100, 1.0), 6), 1);
+    // without identities nothing is carried
+    let mut solver = crate::linsolve::Solver::default();
+    for _ in 0..3 {
+        let mut x = vec![0.0; a.n];
+        solver
+            .solve(&p(10, 1.5), &a, &b, &mut x, &[])
+            .expect("CG converges");
+    }
+    assert_eq!(solver.sa.builds, 3);
 }

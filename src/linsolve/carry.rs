@@ -1,0 +1,171 @@
+//! Carrying a preconditioner over later systems: a multigrid hierarchy built for the pressure
+//! system of one step preconditions the systems of the next steps, whose unknowns are other
+//! sets of the same particles.
+//!
+//! The unknowns are matched by particle identity. [`Carry::apply`] preconditions with the old
+//! hierarchy as it is: with S the selection of the new unknowns that the old system knows and
+//! D the diagonal of the others, z = S^T M_old S r + D^-1 r is symmetric positive definite
+//! whenever M_old is, so CG stays valid; it only converges slower as the systems drift apart
+//! (`cg-amg`). `cg-sa` refreshes the finest level instead (`multigrid/carried.rs`).
+//! The hierarchy is rebuilt after `max` solves, or at the solve after one that took more than
+//! `growth` times the iterations of the solve that built it. The schedule depends only on the
+//! iteration counts, so it is the same for any number of threads.
+
+use super::{CsrMatrix, SolveReport, SolverError};
+use rayon::prelude::*;
+
+const NONE: u32 = u32::MAX;
+
+/// When a carried hierarchy is rebuilt.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reuse {
+    /// Rebuild at the latest after this many solves (1: every solve).
+    pub max: usize,
+    /// Rebuild once a solve takes more than this many times the build solve's iterations.
+    pub growth: f64,
+}
+
+/// The map from the current unknowns to the ones a hierarchy was built for, and the
+/// bookkeeping of its reuse.
+#[derive(Debug, Clone, Default)]
+pub struct Carry {
+    /// Whether a hierarchy is held (and valid for `built_ids`).
+    held: bool,
+    /// Particle of each unknown of the hierarchy's system.
+    built_ids: Vec<u32>,
+    /// Unknown of the hierarchy's system of each particle (`NONE` if none).
+    built_unknown: Vec<u32>,
+    /// Hierarchy unknown of each current unknown (`NONE`: new, Jacobi there); empty when the
+    /// current unknowns are the hierarchy's own.
+    map: Vec<u32>,
+    inv_diag: Vec<f64>,
+    r_old: Vec<f64>,
+    z_old: Vec<f64>,
+    /// Iterations of the solve that built the hierarchy.
+    base_iterations: usize,
+    /// Solves with the hierarchy so far (0 before the first).
+    solves_since_build: usize,
+    /// The last solve asked for a rebuild (its iterations grew).
+    grown: bool,
+    /// The current system is the one the hierarchy was built for.
+    own: bool,
+}
+
+impl Carry {
+    /// Whether the next solve must build a new hierarchy.
+    pub fn stale(&self, reuse: Reuse) -> bool {
+        !self.held || self.grown || self.solves_since_build >= reuse.max.max(1)
+    }
+
+    /// Forget the hierarchy: the next solve builds one.
+    pub fn invalidate(&mut self) {
+        self.held = false;
+    }
+
+    /// Whether the current solve uses the hierarchy of an earlier system.
+    pub fn is_carried(&self) -> bool {
+        self.held && !self.own
+    }
+
+    /// A hierarchy was built for the system whose unknown u is particle `ids[u]`.
+    pub fn built(&mut self, ids: &[u32]) {
+        self.held = true;
+        self.own = true;
+        self.grown = false;
+        self.solves_since_build = 0;
+        self.built_ids.clear();
+        self.built_ids.extend_from_slice(ids);
+        let particles = ids.iter().map(|&i| i as usize + 1).max().unwrap_or(0);
+        self.built_unknown.clear();
+        self.built_unknown.resize(particles, NONE);
+        for (u, &i) in ids.iter().enumerate() {
+            self.built_unknown[i as usize] = u as u32;
+        }
+        self.map.clear();
+    }
+
+    /// The particles were renumbered (`new_of_old[old] = new`): follow them.
+    pub fn renumber(&mut self, new_of_old: &[u32]) {
+        for i in self.built_ids.iter_mut() {
+            *i = new_of_old[*i as usize];
+        }
+        self.built_unknown.clear();
+        self.built_unknown.resize(new_of_old.len(), NONE);
+        for (u, &i) in self.built_ids.iter().enumerate() {
+            self.built_unknown[i as usize] = u as u32;
+        }
+    }
+
+    /// Map the current unknowns (unknown u is particle `ids[u]`) to the held hierarchy's.
+    pub fn carry(&mut self, ids: &[u32]) {
+        self.own = false;
+        self.map.clear();
+        if ids == self.built_ids.as_slice() {
+            return;
+        }
+        let built = &self.built_unknown;
+        self.map.extend(
+            ids.iter()
+                .map(|&i| built.get(i as usize).copied().unwrap_or(NONE)),
+        );
+    }
+
+    /// The hierarchy's unknown of each current unknown (`u32::MAX`: none); empty when the
+    /// unknowns are the hierarchy's own.
+    pub fn map(&self) -> &[u32] {
+        &self.map
+    }
+
+    /// Prepare [`Carry::apply`] for the current matrix `a` (after [`Carry::carry`]).
+    pub fn with_jacobi(&mut self, a: &CsrMatrix) {
+        a.diagonal(&mut self.inv_diag);
+        for d in self.inv_diag.iter_mut() {
+            *d = if *d > 0.0 { 1.0 / *d } else { 0.0 };
+        }
+        self.r_old.clear();
+        self.r_old.resize(self.built_ids.len(), 0.0);
+        self.z_old.clear();
+        self.z_old.resize(self.built_ids.len(), 0.0);
+    }
+
+    /// A solve with the hierarchy ended with `report`; `built`: the hierarchy was built for it.
+    pub fn solved(&mut self, report: &SolveReport, built: bool, reuse: Reuse) {
+        if built {
+            self.base_iterations = report.iterations;
+        }
+        self.solves_since_build += 1;
+        self.grown = report.iterations as f64 > reuse.growth * self.base_iterations.max(1) as f64;
+    }
+
+    /// `z = S^T M_old S r + D^-1 r`, `inner` applying M_old on the hierarchy's unknowns.
+    pub fn apply(
+        &mut self,
+        r: &[f64],
+        z: &mut [f64],
+        mut inner: impl FnMut(&[f64], &mut [f64]) -> Result<(), SolverError>,
+    ) -> Result<(), SolverError> {
+        if self.map.is_empty() {
+            return inner(r, z);
+        }
+        self.r_old.iter_mut().for_each(|v| *v = 0.0);
+        for (u, &o) in self.map.iter().enumerate() {
+            if o != NONE {
+                self.r_old[o as usize] = r[u];
+            }
+        }
+        inner(&self.r_old, &mut self.z_old)?;
+        let (map, z_old, inv) = (&self.map, &self.z_old, &self.inv_diag);
+        z.par_iter_mut()
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(u, zu)| {
+                let o = map[u];
+                *zu = if o != NONE {
+                    z_old[o as usize]
+                } else {
+                    r[u] * inv[u]
+                };
+            });
+        Ok(())
+    }
+}
