@@ -4,8 +4,8 @@
 //! cycles on the old coarse levels, and prolongs back the same way. The unknowns are matched
 //! by particle identity; a new unknown (a particle that was not one: it was on the free
 //! surface) takes the prolongator row of its most strongly coupled neighbour that has one, so
-//! it keeps a coarse correction (without one, a band of new unknowns along the surface nearly
-//! triples the iterations).
+//! it keeps a coarse correction (without one, a line of new unknowns takes the unit test's
+//! carried solve from 14 to 24 iterations).
 //!
 //! A symmetric V-cycle whose smoother converges in the A norm is symmetric positive definite
 //! for any symmetric positive definite coarse solve, Galerkin or not: B^-1 = M^-T (M + M^T - A)
