@@ -76,12 +76,17 @@ impl Carry {
         self.built_ids.clear();
         self.built_ids.extend_from_slice(ids);
         let particles = ids.iter().map(|&i| i as usize + 1).max().unwrap_or(0);
+        self.index_built(particles);
+        self.map.clear();
+    }
+
+    /// `built_unknown` from `built_ids`, for `particles` particles.
+    fn index_built(&mut self, particles: usize) {
         self.built_unknown.clear();
         self.built_unknown.resize(particles, NONE);
-        for (u, &i) in ids.iter().enumerate() {
+        for (u, &i) in self.built_ids.iter().enumerate() {
             self.built_unknown[i as usize] = u as u32;
         }
-        self.map.clear();
     }
 
     /// The particles were renumbered (`new_of_old[old] = new`): follow them.
@@ -89,11 +94,7 @@ impl Carry {
         for i in self.built_ids.iter_mut() {
             *i = new_of_old[*i as usize];
         }
-        self.built_unknown.clear();
-        self.built_unknown.resize(new_of_old.len(), NONE);
-        for (u, &i) in self.built_ids.iter().enumerate() {
-            self.built_unknown[i as usize] = u as u32;
-        }
+        self.index_built(new_of_old.len());
     }
 
     /// Map the current unknowns (unknown u is particle `ids[u]`) to the held hierarchy's.
