@@ -85,5 +85,10 @@ fn kernels(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, kernels);
+// no plots: criterion's plotting backend needs a system font this machine need not have
+criterion_group! {
+    name = benches;
+    config = Criterion::default().without_plots();
+    targets = kernels
+}
 criterion_main!(benches);

@@ -548,7 +548,7 @@ fn motion_table_with_time_going_back_is_refused() {
     let shown = text(&o.stdout);
     let case = edit(
         &shown,
-        "law = \"goring\"\nheight = 0.0343\ndepth = 0.0\nstart = 0.0",
+        "law = \"goring\"\nheight = 0.0343\ndepth = 0.0\nstart = 0.0\ntheory = \"first\"",
         "law = \"table\"\nfile = \"paddle.csv\"",
     );
     let (o, file, out) = run_file(&s, "table.toml", &case, &[]);

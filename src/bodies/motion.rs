@@ -32,9 +32,16 @@ impl MotionLaw {
                 height,
                 depth,
                 start,
+                theory,
             } => {
                 let d = case.depth_or(*depth);
-                MotionLaw::Goring(GoringPiston::new(*height, d, case.fluid.gravity, *start))
+                MotionLaw::Goring(GoringPiston::with_theory(
+                    *height,
+                    d,
+                    case.fluid.gravity,
+                    *start,
+                    *theory,
+                ))
             }
             Motion::Sinusoidal {
                 stroke,

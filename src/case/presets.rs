@@ -2,6 +2,7 @@
 
 use super::schema::*;
 use crate::method::{MethodParams, Scheme};
+use crate::waves::Theory;
 
 /// Name and one-line description of every preset.
 pub const PRESETS: &[(&str, &str)] = &[
@@ -221,6 +222,7 @@ pub fn solitary_wave(dim: u8, l0: f64) -> Case {
             height: SOLITARY_HEIGHT,
             depth: 0.0,
             start: 0.0,
+            theory: Theory::First,
         },
     });
     for x in [0.61, 1.10] {

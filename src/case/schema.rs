@@ -1,7 +1,7 @@
 //! The case file schema (serde): every key is named here, unknown keys are rejected.
 
 use crate::method::{MethodParams, Scheme};
-use crate::waves::Theory;
+use crate::waves::{GoringPiston, Theory};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -115,13 +115,17 @@ pub enum Motion {
     #[default]
     Fixed,
     /// Goring (1979) piston for a solitary wave of `height` (m) on still water `depth` (m; 0: the
-    /// case's still-water depth), starting at `start` (s) (method.md section 7).
+    /// case's still-water depth), starting at `start` (s) (method.md section 7). `theory`:
+    /// the profile the piston follows, "first" (Goring's, the paper's) or "third" (the
+    /// third-order profile and celerity: the stroke that displaces the third-order wave's water).
     Goring {
         height: f64,
         #[serde(default)]
         depth: f64,
         #[serde(default)]
         start: f64,
+        #[serde(default)]
+        theory: Theory,
     },
     /// Regular waves: X = (stroke/2) sin(2 pi (t - start)/period), ramped in over `ramp` seconds
     /// (0: one period).
@@ -233,14 +237,21 @@ impl Case {
         }
     }
 
-    /// The moving body with a Goring piston law, if any: (height, depth, start).
-    pub fn goring(&self) -> Option<(f64, f64, f64)> {
+    /// The moving body's Goring piston, if any.
+    pub fn goring(&self) -> Option<GoringPiston> {
         self.solid.iter().find_map(|b| match b.motion {
             Motion::Goring {
                 height,
                 depth,
                 start,
-            } => Some((height, self.depth_or(depth), start)),
+                theory,
+            } => Some(GoringPiston::with_theory(
+                height,
+                self.depth_or(depth),
+                self.fluid.gravity,
+                start,
+                theory,
+            )),
             _ => None,
         })
     }

@@ -201,6 +201,7 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
                 height,
                 depth,
                 start,
+                ..
             } => {
                 wave_height(&format!("{key}.height"), *height, case.depth_or(*depth))?;
                 if !(start.is_finite() && *start >= 0.0) {

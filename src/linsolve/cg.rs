@@ -121,11 +121,10 @@ pub fn conjugate_gradient(
                 .enumerate()
                 .map(|(blk, qc)| {
                     let lo = blk * BLOCK;
+                    a.rows_dot(lo, p, qc);
                     let mut pq = 0.0;
-                    for (k, qk) in qc.iter_mut().enumerate() {
-                        let i = lo + k;
-                        *qk = a.row_dot(i, p);
-                        pq += p[i] * *qk;
+                    for (qk, pk) in qc.iter().zip(&p[lo..]) {
+                        pq += pk * qk;
                     }
                     pq
                 })

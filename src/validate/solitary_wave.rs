@@ -95,6 +95,7 @@ pub fn piston_case(l0: f64) -> Case {
         height: SOLITARY_HEIGHT,
         depth: 0.0,
         start: 0.2,
+        theory: Theory::First,
     };
     c.end_time = 1.85;
     c

@@ -30,8 +30,7 @@ impl ExpectedWave {
                 start: case.start_time,
             });
         }
-        case.goring()
-            .map(|(h, d, start)| Self::Piston(GoringPiston::new(h, d, case.fluid.gravity, start)))
+        case.goring().map(Self::Piston)
     }
 
     pub fn wave(&self) -> &SolitaryWave {

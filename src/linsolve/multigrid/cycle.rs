@@ -71,11 +71,16 @@ pub fn vcycle(
     a.residual(b, x, &mut lv.res);
     lv.r.mul(&lv.res, &mut lv.bc);
     vcycle(&lv.ac, &lv.bc, &mut lv.xc, rest, coarse);
+    // x += P xc, the product in the residual's place (no longer needed)
     let (p, xc) = (&lv.p, &lv.xc);
-    x.par_chunks_mut(CHUNK).enumerate().for_each(|(blk, c)| {
-        for (k, xk) in c.iter_mut().enumerate() {
-            *xk += p.row_dot(blk * CHUNK + k, xc);
-        }
-    });
+    x.par_chunks_mut(CHUNK)
+        .zip(lv.res.par_chunks_mut(CHUNK))
+        .enumerate()
+        .for_each(|(blk, (c, pc))| {
+            p.rows_dot(blk * CHUNK, xc, pc);
+            for (xk, pk) in c.iter_mut().zip(pc.iter()) {
+                *xk += pk;
+            }
+        });
     lv.smoother.smooth(a, b, x, false);
 }

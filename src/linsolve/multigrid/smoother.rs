@@ -65,9 +65,12 @@ impl Chebyshev {
                 .zip(self.d.par_chunks_mut(CHUNK))
                 .enumerate()
                 .for_each(|(blk, (rc, dc))| {
+                    if !zero {
+                        a.rows_dot(blk * CHUNK, xr, rc);
+                    }
                     for k in 0..rc.len() {
                         let i = blk * CHUNK + k;
-                        let ri = if zero { b[i] } else { b[i] - a.row_dot(i, xr) };
+                        let ri = if zero { b[i] } else { b[i] - rc[k] };
                         rc[k] = inv[i] * ri;
                         dc[k] = rc[k] / theta;
                     }
@@ -85,9 +88,11 @@ impl Chebyshev {
                 .zip(self.d2.par_chunks_mut(CHUNK))
                 .enumerate()
                 .for_each(|(blk, ((xc, rc), d2c))| {
+                    // A d into d2 first, then d2 is overwritten row by row
+                    a.rows_dot(blk * CHUNK, d, d2c);
                     for k in 0..xc.len() {
                         let i = blk * CHUNK + k;
-                        let ad = a.row_dot(i, d);
+                        let ad = d2c[k];
                         xc[k] = if set { d[i] } else { xc[k] + d[i] };
                         rc[k] -= inv[i] * ad;
                         d2c[k] = c1 * d[i] + c2 * rc[k];
