@@ -78,8 +78,8 @@ impl NeighbourList {
             |i, js, rs| {
                 let before = js.len();
                 let pi = &pos[i];
-                grid.for_each_adjacent(cell_of[i] as usize, |c| {
-                    let (a, b) = (cell_start[c] as usize, cell_start[c + 1] as usize);
+                grid.for_each_adjacent_run(cell_of[i] as usize, |lo, hi| {
+                    let (a, b) = (cell_start[lo] as usize, cell_start[hi + 1] as usize);
                     for &jj in &sorted[a..b] {
                         let j = jj as usize;
                         if j == i {
@@ -209,32 +209,37 @@ impl<const D: usize> Grid<D> {
         idx
     }
 
-    /// Call `f` for every cell adjacent to (or equal to) cell `c`.
+    /// Call `f(lo, hi)` for every run of adjacent cells (or cell `c` itself) along x: cells
+    /// `lo..=hi` are consecutive in the linear index, so their particles are one slice of the
+    /// cell-sorted list. 3^(D-1) runs, x fastest as the linear index.
     #[inline(always)]
-    fn for_each_adjacent(&self, c: usize, mut f: impl FnMut(usize)) {
+    fn for_each_adjacent_run(&self, c: usize, mut f: impl FnMut(usize, usize)) {
         let mut coords = [0usize; D];
         let mut rest = c;
         for k in 0..D {
             coords[k] = rest % self.dims[k];
             rest /= self.dims[k];
         }
-        let combos = 3usize.pow(D as u32);
+        let x = coords[0];
+        let (xlo, xhi) = (x.saturating_sub(1), (x + 1).min(self.dims[0] - 1));
+        let combos = 3usize.pow(D as u32 - 1);
         'outer: for code in 0..combos {
             let mut idx = 0;
             let mut cc = code;
             let mut digits = [0i64; D];
-            for d in digits.iter_mut() {
+            for d in digits.iter_mut().skip(1) {
                 *d = (cc % 3) as i64 - 1;
                 cc /= 3;
             }
-            for k in (0..D).rev() {
+            for k in (1..D).rev() {
                 let v = coords[k] as i64 + digits[k];
                 if v < 0 || v >= self.dims[k] as i64 {
                     continue 'outer;
                 }
                 idx = idx * self.dims[k] + v as usize;
             }
-            f(idx);
+            let row = idx * self.dims[0];
+            f(row + xlo, row + xhi);
         }
     }
 }
