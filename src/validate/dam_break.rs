@@ -59,6 +59,31 @@ pub fn front_errors(hist: &[(f64, f64)]) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// The largest delay of the experiment's start searched by [`best_start_delay`], in T.
+const MAX_DELAY: f64 = 0.6;
+
+/// The delay Delta T of the experiment's clock (searched in steps of 0.01 from 0 to 0.6) that
+/// brings the front closest to Martin & Moyce: the model at T - Delta T against the experiment
+/// at T. Returns (Delta T, the mean absolute relative error with it). A reading of where a gap
+/// lies (a start delay or a different speed), not a validation: the delay is fitted.
+pub fn best_start_delay(hist: &[(f64, f64)]) -> (f64, f64) {
+    let steps = (MAX_DELAY / 0.01).round() as usize;
+    (0..=steps)
+        .map(|k| {
+            let d = k as f64 * 0.01;
+            let mean = MARTIN_MOYCE_FRONT
+                .iter()
+                .map(|&(t, z)| ((interp(hist, t - d) - z) / z).abs())
+                .sum::<f64>()
+                / MARTIN_MOYCE_FRONT.len() as f64;
+            (d, mean)
+        })
+        .fold(
+            (0.0, f64::INFINITY),
+            |best, c| if c.1 < best.1 { c } else { best },
+        )
+}
+
 #[derive(Debug, Default)]
 struct Watch {
     a: f64,
@@ -117,6 +142,7 @@ impl ValidationCase for DamBreak {
         let lead = err.iter().map(|e| e.1).fold(f64::MIN, f64::max);
         let lag = err.iter().map(|e| -e.1).fold(f64::MIN, f64::max).max(0.0);
         let worst = err.iter().map(|e| e.1.abs()).fold(0.0, f64::max);
+        let (delay, delayed_mean) = best_start_delay(&w.hist);
         let pct = |v: f64| format!("{:.1} %", 100.0 * v);
         let checks = vec![
             Check::regression(
@@ -152,6 +178,17 @@ impl ValidationCase for DamBreak {
                 "at most 8 % late".into(),
                 lag <= 0.08,
             ),
+            Check::regression(
+                &name,
+                "front Z(T) on the experiment's clock started later by a fitted delay: mean error",
+                delayed_mean,
+                format!("{} (Delta T = {delay:.2})", pct(delayed_mean)),
+                "Martin & Moyce 1952, the delay fitted in 0-0.6".into(),
+                "below 3 %".into(),
+                delayed_mean < 0.03,
+                "none (a reading of the gap: a start delay or a different speed)".into(),
+                delayed_mean < 0.03,
+            ),
             Check::particles_conserved(&name, w.fluid.0, w.fluid.1),
         ];
         let plots = vec![(
@@ -167,5 +204,24 @@ impl ValidationCase for DamBreak {
             }],
         )];
         (checks, plots)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_front_that_is_the_experiment_started_late_is_found_with_its_delay() {
+        // the model at T - 0.2 is the experiment at T: the points (T - 0.2, Z), and the rest
+        // before them
+        let mut hist = vec![(0.0, 1.0)];
+        hist.extend(MARTIN_MOYCE_FRONT.iter().map(|&(t, z)| (t - 0.2, z)));
+        let (d, mean) = best_start_delay(&hist);
+        assert!((d - 0.2).abs() < 1e-9, "delay {d}");
+        assert!(mean < 1e-12, "mean {mean}");
+        // on the experiment's own clock the same front runs ahead of it
+        let own = front_errors(&hist);
+        assert!(own.iter().skip(1).all(|e| e.1 > 0.0), "{own:?}");
     }
 }
