@@ -124,3 +124,47 @@ impl CsrMatrix {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_in_pairs_give_the_bits_of_one_row_at_a_time() {
+        // rows of 0 to 20 entries (pairs of unequal length, an odd row count, several blocks)
+        let n = 2 * BLOCK + 37;
+        let mut a = CsrMatrix {
+            n,
+            row_start: vec![0],
+            ..Default::default()
+        };
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as usize
+        };
+        for _ in 0..n {
+            let len = next() % 21;
+            let mut cols: Vec<u32> = (0..len).map(|_| (next() % n) as u32).collect();
+            cols.sort_unstable();
+            cols.dedup();
+            for c in cols {
+                a.col.push(c);
+                a.val.push((next() % 1000) as f64 / 7.0 - 70.0);
+            }
+            a.row_start.push(a.col.len());
+        }
+        let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+        let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.11).cos()).collect();
+        let (mut y, mut r) = (vec![0.0; n], vec![0.0; n]);
+        a.mul(&x, &mut y);
+        a.residual(&b, &x, &mut r);
+        for i in 0..n {
+            let s = a.row_dot(i, &x);
+            assert_eq!(y[i].to_bits(), s.to_bits(), "row {i}");
+            assert_eq!(r[i].to_bits(), (b[i] - s).to_bits(), "row {i}");
+        }
+    }
+}
