@@ -12,7 +12,7 @@
 //! M^-1 + (I - M^-T A) P B_c P^T (I - A M^-1). So CG stays valid however far the coarse levels
 //! have drifted from the current matrix; only its convergence slows.
 
-use super::cycle::{CoarseSolve, Level, vcycle};
+use super::cycle::{CoarseSolve, Level, add_prolongation, vcycle};
 use super::smoother::Chebyshev;
 use crate::linsolve::CsrMatrix;
 use rayon::prelude::*;
@@ -93,15 +93,18 @@ impl CarriedFine {
         }
         vcycle(&lv.ac, &lv.bc, &mut lv.xc, rest, coarse);
         let (p, xc) = (&lv.p, &lv.xc);
-        x.par_chunks_mut(CHUNK).enumerate().for_each(|(blk, c)| {
-            for (k, xk) in c.iter_mut().enumerate() {
-                let u = blk * CHUNK + k;
-                let o = if rows.is_empty() { u as u32 } else { rows[u] };
-                if o != NONE {
-                    *xk += p.row_dot(o as usize, xc);
+        if rows.is_empty() {
+            add_prolongation(p, xc, x, &mut self.res);
+        } else {
+            x.par_chunks_mut(CHUNK).enumerate().for_each(|(blk, c)| {
+                for (k, xk) in c.iter_mut().enumerate() {
+                    let o = rows[blk * CHUNK + k];
+                    if o != NONE {
+                        *xk += p.row_dot(o as usize, xc);
+                    }
                 }
-            }
-        });
+            });
+        }
         self.smoother.smooth(a, b, x, false);
     }
 }

@@ -71,10 +71,15 @@ pub fn vcycle(
     a.residual(b, x, &mut lv.res);
     lv.r.mul(&lv.res, &mut lv.bc);
     vcycle(&lv.ac, &lv.bc, &mut lv.xc, rest, coarse);
-    // x += P xc, the product in the residual's place (no longer needed)
-    let (p, xc) = (&lv.p, &lv.xc);
+    // the product in the residual's place (no longer needed)
+    add_prolongation(&lv.p, &lv.xc, x, &mut lv.res);
+    lv.smoother.smooth(a, b, x, false);
+}
+
+/// `x += P xc`, the product P xc written to `scratch` (as long as x) on the way.
+pub fn add_prolongation(p: &CsrMatrix, xc: &[f64], x: &mut [f64], scratch: &mut [f64]) {
     x.par_chunks_mut(CHUNK)
-        .zip(lv.res.par_chunks_mut(CHUNK))
+        .zip(scratch.par_chunks_mut(CHUNK))
         .enumerate()
         .for_each(|(blk, (c, pc))| {
             p.rows_dot(blk * CHUNK, xc, pc);
@@ -82,5 +87,4 @@ pub fn vcycle(
                 *xk += pk;
             }
         });
-    lv.smoother.smooth(a, b, x, false);
 }
