@@ -621,10 +621,12 @@ fn plate_outside_the_tank_is_refused() {
 
 #[test]
 fn plate_thinner_than_two_layers_is_refused() {
+    // the preset built at 2 cm gives its plate two layers (0.04 m); the physical 12.7 mm set
+    // on top of it is one layer at that spacing
     refused_set(
         "plate-thin",
         "solitary-plate-2d",
-        &["l0=0.02"],
+        &["l0=0.02", "solid.1.max=[1.405, 0.1521]"],
         &["solid.1", "at least 2"],
     );
 }

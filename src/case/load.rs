@@ -1,6 +1,6 @@
 //! Reading a case: a TOML file or a preset, `--set KEY=VALUE` overrides, scheme defaults.
 
-use super::presets::preset;
+use super::presets::preset_at;
 use super::schema::Case;
 use super::validate::validate;
 use crate::error::CaseError;
@@ -16,7 +16,10 @@ pub fn load_spec(spec: &str, sets: &[String]) -> Result<Case, CaseError> {
     let (mut table, source) = if is_file {
         (load_file(path)?, spec.to_string())
     } else {
-        (load_preset(spec)?, format!("preset {spec}"))
+        (
+            load_preset_at(spec, spacing_set(sets))?,
+            format!("preset {spec}"),
+        )
     };
     for s in sets {
         apply_set(&mut table, s)?;
@@ -89,7 +92,12 @@ fn anchor_motion_files(table: &mut Table, dir: &Path) {
 /// The table of a built-in preset. A preset's `[method]` is left out where it is its scheme's,
 /// so that `--set scheme=...` supplies the method of that scheme.
 pub fn load_preset(name: &str) -> Result<Table, CaseError> {
-    let case = preset(name).ok_or_else(|| CaseError::UnknownPreset(name.to_string()))?;
+    load_preset_at(name, None)
+}
+
+/// The table of a preset built at spacing `l0` (its own where `None`; `presets::preset_at`).
+pub fn load_preset_at(name: &str, l0: Option<f64>) -> Result<Table, CaseError> {
+    let case = preset_at(name, l0).ok_or_else(|| CaseError::UnknownPreset(name.to_string()))?;
     let mut table = to_table(&case);
     if case.method == case.scheme.params() {
         table.remove("method");
@@ -102,6 +110,16 @@ fn to_table(case: &Case) -> Table {
         Ok(Value::Table(t)) => t,
         _ => unreachable!("a case serialises to a table"),
     }
+}
+
+/// The spacing of the last `--set l0=VALUE` whose value is a positive finite number: a preset
+/// is built at it. Any other value is left to the override and the validation to report.
+fn spacing_set(sets: &[String]) -> Option<f64> {
+    sets.iter().rev().find_map(|s| {
+        let (key, value) = s.split_once('=')?;
+        let l0: f64 = value.trim().parse().ok()?;
+        (key.trim() == "l0" && l0.is_finite() && l0 > 0.0).then_some(l0)
+    })
 }
 
 /// Apply one `KEY=VALUE` override; KEY is a dotted path (`method.gamma`, `water.0.max`).

@@ -50,17 +50,26 @@ pub const PLATE_NEAR_L0: f64 = 0.008;
 /// needs ~7 million particles.
 pub const PLATE_3D_L0: f64 = 0.008;
 
-/// A preset by name.
+/// A preset by name, at its own spacing.
 pub fn preset(name: &str) -> Option<Case> {
+    preset_at(name, None)
+}
+
+/// A preset by name, built at spacing `l0` (its own where `None`). What a preset derives from
+/// its spacing (the plate's least thickness of two layers, the near variants' crest position
+/// from the still water as built) follows `l0`, so `--set l0=...` gives the case the preset
+/// function builds at that spacing, not the default case with only its spacing changed.
+pub fn preset_at(name: &str, l0: Option<f64>) -> Option<Case> {
+    let at = |default: f64| l0.unwrap_or(default);
     match name {
-        "still-water" => Some(still_water(2, 0.005)),
-        "dam-break" => Some(dam_break(0.146, 0.146 / 40.0)),
-        "dam-break-lobovsky" => Some(dam_break_lobovsky()),
-        "solitary-wave" => Some(solitary_wave(2, 0.002)),
-        "solitary-plate-2d" => Some(solitary_plate(2, 0.002)),
-        "solitary-plate-3d" => Some(solitary_plate(3, PLATE_3D_L0)),
-        "solitary-plate-2d-near" => Some(solitary_plate_near(2, PLATE_NEAR_L0)),
-        "solitary-plate-3d-near" => Some(solitary_plate_near(3, PLATE_NEAR_L0)),
+        "still-water" => Some(still_water(2, at(0.005))),
+        "dam-break" => Some(dam_break(0.146, at(0.146 / 40.0))),
+        "dam-break-lobovsky" => Some(dam_break_lobovsky(at(0.005))),
+        "solitary-wave" => Some(solitary_wave(2, at(0.002))),
+        "solitary-plate-2d" => Some(solitary_plate(2, at(0.002))),
+        "solitary-plate-3d" => Some(solitary_plate(3, at(PLATE_3D_L0))),
+        "solitary-plate-2d-near" => Some(solitary_plate_near(2, at(PLATE_NEAR_L0))),
+        "solitary-plate-3d-near" => Some(solitary_plate_near(3, at(PLATE_NEAR_L0))),
         _ => None,
     }
 }
@@ -157,12 +166,12 @@ pub fn dam_break_dim(dim: u8, a: f64, l0: f64, width: f64) -> Case {
 }
 
 /// Case 2b: Lobovsky et al. 2014, column 0.6 m long and 0.3 m high, tank 1.61 m long.
-pub fn dam_break_lobovsky() -> Case {
+pub fn dam_break_lobovsky(l0: f64) -> Case {
     let mut c = base(
         "dam-break-lobovsky",
         PRESETS[2].1,
         2,
-        0.005,
+        l0,
         1.0,
         Tank {
             length: 1.61,
@@ -423,6 +432,37 @@ mod tests {
                 "l0 {l0}: {f:?}"
             );
             crate::case::validate(&c, "test").expect("valid at every documented l0");
+        }
+    }
+
+    #[test]
+    fn a_preset_with_its_spacing_set_is_the_preset_built_at_that_spacing() {
+        let set = |l0: f64| vec![format!("l0={l0}")];
+        for (name, dim) in [("solitary-plate-2d-near", 2), ("solitary-plate-3d-near", 3)] {
+            // the default spacing's plate is 2 layers (16 mm) thick: at 4 mm it is the
+            // physical 12.7 mm, and the wave starts where the 4 mm piston's crest is
+            let c = crate::case::load_spec(name, &set(0.004)).unwrap();
+            let built = solitary_plate_near(dim, 0.004);
+            assert_eq!(c.solid, built.solid, "{name}");
+            assert_eq!(c.initial, built.initial, "{name}");
+            let top = c.solid[0].max[dim as usize - 1] - c.solid[0].min[dim as usize - 1];
+            assert!((top - PLATE_THICKNESS).abs() < 1e-12, "{name}: {top}");
+            let default = preset(name).unwrap();
+            let thick =
+                default.solid[0].max[dim as usize - 1] - default.solid[0].min[dim as usize - 1];
+            assert!(
+                (thick - 2.0 * PLATE_NEAR_L0).abs() < 1e-12,
+                "{name}: {thick}"
+            );
+        }
+        // the last valid spacing wins; a value that is not one is left to the validation
+        let c = crate::case::load_spec("solitary-plate-3d", &[set(0.004), set(0.01)].concat());
+        assert_eq!(c.unwrap().solid, solitary_plate(3, 0.01).solid);
+        let e = crate::case::load_spec("solitary-plate-3d", &set(-0.004)).unwrap_err();
+        assert!(e.to_string().contains("l0"), "{e}");
+        for name in PRESETS.iter().map(|p| p.0) {
+            let c = crate::case::load_spec(name, &set(0.01)).unwrap();
+            assert_eq!(c.l0, 0.01, "{name}");
         }
     }
 }
