@@ -262,7 +262,7 @@ impl Default for SolverParams {
             sa_theta: 0.08,
             sa_smoother_degree: 3,
             sa_coarse_size: 500,
-            sa_max_reuse: 1,
+            sa_max_reuse: 10,
             sa_rebuild_growth: 1.5,
         }
     }

@@ -1,10 +1,11 @@
 //! Case 4: the solitary wave of case 3 on the fixed flat plate, 2D, l0 = 4 mm (paper: 2 mm),
 //! forces on the plate against the paper's stages (its Fig. 4-6).
 //!
-//! The tank is shortened from 2.5 m to 2.0 m and the run stops at 2.0 s (the paper's t3): the
-//! wave's front (eta > 1 % of H) reaches 2.0 m at about 1.9 s, and what the end wall reflects
-//! travels back 0.6 m to the plate's trailing edge (1.404 m) at the wave speed, 1.2 m/s: after
-//! 2.4 s, after this test ends. t4 (2.35 s) is not checked.
+//! The run is the near variant (`solitary-plate-2d-near` at 4 mm, stop 19): the case-4 plate
+//! and tank width, the wave placed as the third-order solitary wave where the Goring piston's
+//! crest is at 1.30 s, the clock starting there, the tank 1.8 m long, to 2.0 s (the paper's
+//! t3; the end wall's reflection reaches the plate's trailing edge after 2.2 s). t4 (2.35 s) is
+//! not checked. The piston itself is checked by case 3's tests.
 //!
 //! Checked, issue 4's targets: the raw force below 1 % of the Fz peak before the first contact;
 //! the first contact within 0.05 s of the paper's t0; Fz rising after it to a positive peak;
@@ -12,32 +13,30 @@
 //! the reaction form within 15 % of the pressure integration at the (filtered) peak; particles
 //! conserved, none inside the plate.
 //!
-//! Measured (this test, stop 15, 2026-12-14, shifting capped at A = 0.3): first contact 1.570 s
-//! (0.005 s before t0), |F| before it 0.030 N/m (0.1 % of the peak), Fz max 27.84 N/m at 1.678 s,
-//! the reaction form 0.967 of it there; the water crosses onto the top at 1.674 s (0.076 s before
-//! the paper's t1) and Fz falls by 97 % of its peak within 0.1 s. (`mps validate --quick` runs the
-//! same case with other output times, so other step sizes: contact 1.570 s, top_wet 1.708 s, Fz max
-//! 20.22 N/m, forms 0.975, fall 84 %.) With the cap at A = 0.1 (stop 14) the wave arrived 7.6 % low
-//! and its run-up reached the top's level without crossing, so the fall after top_wet could not be
-//! measured at 4 mm. History: with the wall particles' own pressure the forms differed by 8-23 % at
-//! the peak and the approaching water pushed the plate (up to 6 % of the peak) before it touched,
-//! from the leading corner's impulse (water 1.46 l0 below the corner seemed 0.96 l0 away along its
-//! diagonal normal). The filtered peak at 4 mm is a 0.02 s impact spike that moves by a third
-//! between runs that differ in the last bits (17-29 N/m), and so does the crossing onto the
-//! top: six runs differing only in the pressure solver's last digits (stop 17, BENCHMARKS.md)
-//! put `top_wet_s` at 1.674-1.772 s or nowhere, and the fall after it passes in four.
+//! Measured (this test, stop 19, 2026-12-15, `sa_max_reuse` = 10): first contact 1.551 s (0.024 s
+//! before t0), no force before it, Fz max 61.09 N/m at 1.647 s (the filtered impact spike), the
+//! reaction form 0.978 of it; the water on the top from 1.668 s, Fz falls by 77 % of its peak
+//! within 0.1 s. Why the near variant: with the piston at 4 mm the wave arrives 8 % low, and
+//! whether its run-up crosses onto the top was decided by the last bits (stop 17: six runs
+//! differing only in the solver's last digits put `top_wet_s` at 1.674-1.772 s or nowhere, and
+//! the fall passed in four). With the theory's wave the crossing is robust: four such runs
+//! (`sa_max_reuse` 1 and 10, tolerance 1e-8/1e-9/1e-10) give contact 1.551 s, `top_wet_s`
+//! 1.668-1.671 s, a fall of 76-91 % and the forms 0.951-1.007 at the peak, while the spike's
+//! height moves (51-62 N/m).
 
 use crate::common::{fluid_count, simulation};
 use mps::case::Case;
-use mps::case::presets::PLATE_PAPER_TIMES;
+use mps::case::presets::{PLATE_PAPER_TIMES, solitary_plate_near};
 use mps::particles::Kind;
 use mps::pipeline::Simulation;
 use mps::probes::{Probe, ProbeContext};
 use mps::run::case_probes;
 use mps::step::timestep::land_on;
-use mps::validate::plate::{fall_after_top_wet, force_before_contact, short_case};
+use mps::validate::plate::{fall_after_top_wet, force_before_contact};
 
 const L0: f64 = 0.004;
+/// The paper's t3; the end wall's reflection reaches the plate's trailing edge after 2.2 s.
+const END: f64 = 2.0;
 /// Largest |F| before first contact (the raw pressure integration), as a fraction of the Fz
 /// peak: the issue's target.
 const BEFORE_CONTACT: f64 = 0.01;
@@ -56,7 +55,8 @@ fn run_plate(case: &Case, sim: &mut Simulation<2>) -> (Rows, Vec<(String, f64)>)
         .expect("a force probe on the plate");
     let every = case.output.probe_interval;
     let mut rows = vec![];
-    let mut n = 0usize;
+    // the first sample at the start time (the near variant's clock starts at 1.30 s)
+    let mut n = (sim.time / every).round() as usize;
     loop {
         if sim.time + 1e-9 >= n as f64 * every {
             let ctx = ProbeContext {
@@ -94,7 +94,8 @@ fn event(events: &[(String, f64)], name: &str) -> f64 {
 #[test]
 fn solitary_wave_on_the_plate_forces_and_stages() {
     crate::common::on_one_thread(|| {
-        let case = short_case(L0);
+        let mut case = solitary_plate_near(2, L0);
+        case.end_time = END;
         let mut sim = simulation::<2>(&case);
         let fluid0 = fluid_count(&sim);
         let (rows, events) = run_plate(&case, &mut sim);
@@ -141,7 +142,11 @@ fn solitary_wave_on_the_plate_forces_and_stages() {
         );
         // no fluid particle inside the plate
         let p = &sim.particles;
-        let b = &case.solid[1];
+        let b = case
+            .solid
+            .iter()
+            .find(|s| s.name == "plate")
+            .expect("the plate");
         let inside = (0..p.len()).filter(|&i| {
             p.kind[i] == Kind::Fluid
                 && (0..2)
