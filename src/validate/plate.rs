@@ -19,8 +19,9 @@ use std::path::Path;
 
 /// Case 4 (2D) at `l0` in a tank shortened to 2.0 m, to 2.0 s (the paper's t3), the snapshot
 /// times within it: what the end wall reflects reaches the plate's trailing edge only after
-/// 2.4 s. The quick validation's case and the 4 mm test's.
-pub fn short_case(l0: f64) -> Case {
+/// 2.4 s. The quick validation's case, with the piston (the 4 mm test,
+/// `tests/physics/case4_solitary_plate.rs`, runs the near variant since stop 19).
+fn short_case(l0: f64) -> Case {
     let mut c = solitary_plate(2, l0);
     let length = 2.0;
     c.tank.length = length;
