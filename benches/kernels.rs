@@ -1,12 +1,13 @@
 //! Criterion micro-benchmarks of the hot kernels on a dam-break state (`dam-break-lobovsky`,
 //! l0 = 0.005, about 8,900 particles, after 40 steps): neighbour search, pressure-equation
-//! assembly, sparse matrix-vector product, and the pressure solve with each backend.
+//! assembly, sparse matrix-vector product (CSR and the solvers' sliced form), and the pressure
+//! solve with each backend.
 //!
 //! `cargo bench --bench kernels`
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use mps::case::preset;
-use mps::linsolve::Solver;
+use mps::linsolve::{RowProducts, SlicedMatrix, Solver};
 use mps::method::SolverKind;
 use mps::pipeline::Simulation;
 use mps::step::pressure::PressureInputs;
@@ -58,8 +59,13 @@ fn kernels(c: &mut Criterion) {
     let a = &system.matrix;
     let x: Vec<f64> = (0..a.n).map(|i| (i as f64).sin()).collect();
     let mut y = vec![0.0; a.n];
-    g.bench_function(format!("spmv ({} rows, {} entries)", a.n, a.nnz()), |b| {
-        b.iter(|| a.mul(black_box(&x), &mut y))
+    g.bench_function(
+        format!("spmv csr ({} rows, {} entries)", a.n, a.nnz()),
+        |b| b.iter(|| a.mul(black_box(&x), &mut y)),
+    );
+    let sliced = SlicedMatrix::from(a);
+    g.bench_function("spmv sliced (SELL-4, the solvers' product)", |b| {
+        b.iter(|| sliced.mul(black_box(&x), &mut y))
     });
 
     let ids = system.particle.clone();

@@ -260,7 +260,7 @@ impl Default for SolverParams {
             amg_max_reuse: 1,
             amg_coarsening: AmgCoarsening::RugeStueben,
             sa_theta: 0.08,
-            sa_smoother_degree: 3,
+            sa_smoother_degree: 1,
             sa_coarse_size: 500,
             sa_max_reuse: 10,
             sa_rebuild_growth: 1.5,

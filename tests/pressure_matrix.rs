@@ -4,8 +4,8 @@
 
 use mps::case::{Case, preset};
 use mps::linsolve::{
-    CgWork, CsrMatrix, Jacobi, SaCycle, SaSettings, SmoothedAggregation, Solver, cholesky_solve,
-    conjugate_gradient,
+    CgWork, CsrMatrix, Jacobi, RowProducts, SaCycle, SaSettings, SlicedMatrix, SmoothedAggregation,
+    Solver, cholesky_solve, conjugate_gradient,
 };
 use mps::method::{Scheme, SolverKind, SolverParams};
 use mps::pipeline::Simulation;
@@ -237,8 +237,9 @@ fn smoothed_aggregation_cycle_is_symmetric_and_cg_sa_matches_cholesky() {
             .map(|i| ((i * 104729) % 89) as f64 - 30.0)
             .collect();
         let (mut z1, mut z2) = (vec![0.0; a.n], vec![0.0; a.n]);
-        sa.apply(a, &r1, &mut z1);
-        sa.apply(a, &r2, &mut z2);
+        let sliced = SlicedMatrix::from(a);
+        sa.apply(&sliced, &r1, &mut z1);
+        sa.apply(&sliced, &r2, &mut z2);
         let (p, q) = (dot(&z1, &r2), dot(&r1, &z2));
         let scale = dot(&z1, &z1).sqrt() * dot(&r2, &r2).sqrt();
         assert!(
@@ -258,7 +259,10 @@ fn smoothed_aggregation_cycle_is_symmetric_and_cg_sa_matches_cholesky() {
             b,
             &mut x,
             &params,
-            &mut SaCycle { a, sa: &mut sa },
+            &mut SaCycle {
+                a: &sliced,
+                sa: &mut sa,
+            },
             &mut CgWork::default(),
         )
         .expect("CG converges");

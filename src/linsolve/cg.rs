@@ -5,7 +5,7 @@
 //! [`Preconditioner`]: Jacobi (the diagonal) or an algebraic-multigrid cycle.
 
 use super::reduce::BLOCK;
-use super::{CsrMatrix, SolveReport, SolverError};
+use super::{CsrMatrix, RowProducts, SolveReport, SolverError};
 use crate::method::SolverParams;
 use rayon::prelude::*;
 
@@ -75,15 +75,15 @@ fn blocks_dot(a: &[f64], b: &[f64], partial: &mut Vec<f64>) -> f64 {
 
 /// Solve the symmetric positive definite system `a x = b` with preconditioner `m`; `x` is
 /// the initial guess.
-pub fn conjugate_gradient(
-    a: &CsrMatrix,
+pub fn conjugate_gradient<A: RowProducts + ?Sized>(
+    a: &A,
     b: &[f64],
     x: &mut [f64],
     params: &SolverParams,
     m: &mut dyn Preconditioner,
     w: &mut CgWork,
 ) -> Result<SolveReport, SolverError> {
-    let n = a.n;
+    let n = a.rows();
     if n == 0 {
         return Ok(SolveReport::default());
     }

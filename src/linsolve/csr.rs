@@ -1,12 +1,8 @@
-//! Compressed sparse row matrix and its parallel product with a vector. Rows are multiplied two
+//! Compressed sparse row matrix and its product with a vector (the parallel products are
+//! [`RowProducts`](super::RowProducts)'s). Rows are multiplied two
 //! at a time, each summed in column order: two independent chains of additions keep the
 //! floating-point unit busy (25-30 % faster than one row at a time on this machine) and give
 //! the bits of one row at a time.
-
-use rayon::prelude::*;
-
-/// Rows per parallel task of the products.
-pub const BLOCK: usize = 1024;
 
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct CsrMatrix {
@@ -74,23 +70,6 @@ impl CsrMatrix {
         }
     }
 
-    /// `y = A x`
-    pub fn mul(&self, x: &[f64], y: &mut [f64]) {
-        y.par_chunks_mut(BLOCK)
-            .enumerate()
-            .for_each(|(blk, yc)| self.rows_dot(blk * BLOCK, x, yc));
-    }
-
-    /// `r = b - A x`
-    pub fn residual(&self, b: &[f64], x: &[f64], r: &mut [f64]) {
-        r.par_chunks_mut(BLOCK).enumerate().for_each(|(blk, rc)| {
-            self.rows_dot(blk * BLOCK, x, rc);
-            for (ri, bi) in rc.iter_mut().zip(&b[blk * BLOCK..]) {
-                *ri = bi - *ri;
-            }
-        });
-    }
-
     /// The diagonal entries (zero where absent).
     pub fn diagonal(&self, d: &mut Vec<f64>) {
         d.clear();
@@ -121,50 +100,6 @@ impl CsrMatrix {
             0.0
         } else {
             max_diff / max_entry
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rows_in_pairs_give_the_bits_of_one_row_at_a_time() {
-        // rows of 0 to 20 entries (pairs of unequal length, an odd row count, several blocks)
-        let n = 2 * BLOCK + 37;
-        let mut a = CsrMatrix {
-            n,
-            row_start: vec![0],
-            ..Default::default()
-        };
-        let mut seed = 12345u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 33) as usize
-        };
-        for _ in 0..n {
-            let len = next() % 21;
-            let mut cols: Vec<u32> = (0..len).map(|_| (next() % n) as u32).collect();
-            cols.sort_unstable();
-            cols.dedup();
-            for c in cols {
-                a.col.push(c);
-                a.val.push((next() % 1000) as f64 / 7.0 - 70.0);
-            }
-            a.row_start.push(a.col.len());
-        }
-        let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
-        let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.11).cos()).collect();
-        let (mut y, mut r) = (vec![0.0; n], vec![0.0; n]);
-        a.mul(&x, &mut y);
-        a.residual(&b, &x, &mut r);
-        for i in 0..n {
-            let s = a.row_dot(i, &x);
-            assert_eq!(y[i].to_bits(), s.to_bits(), "row {i}");
-            assert_eq!(r[i].to_bits(), (b[i] - s).to_bits(), "row {i}");
         }
     }
 }

@@ -1,6 +1,6 @@
 //! Direct sparse solve by Cholesky factorisation (faer): exact, for tests and small cases.
 
-use super::{CsrMatrix, SolveReport, SolverError, det_dot};
+use super::{CsrMatrix, RowProducts, SolveReport, SolverError, det_dot};
 use faer::Side;
 use faer::prelude::*;
 use faer::sparse::{SparseColMat, Triplet};

@@ -7,6 +7,7 @@ mod csr;
 mod direct;
 mod multigrid;
 mod reduce;
+mod sliced;
 
 pub use amg::AmgPreconditioner;
 pub use carry::{Carry, Reuse};
@@ -15,6 +16,7 @@ pub use csr::CsrMatrix;
 pub use direct::cholesky_solve;
 pub use multigrid::{SaCycle, SaSettings, SaTiming, SmoothedAggregation};
 pub use reduce::{det_dot, det_sum};
+pub use sliced::{RowProducts, SLICE, SlicedMatrix};
 
 use crate::method::{SolverKind, SolverParams};
 
@@ -52,6 +54,8 @@ pub struct Solver {
     pub sa: SmoothedAggregation,
     work: cg::CgWork,
     jacobi: Jacobi,
+    /// The matrix of the solve in slices, for CG's and the cycle's products.
+    sliced: SlicedMatrix,
     /// The initial guess of a solve with a carried hierarchy (for its retry).
     x0: Vec<f64>,
 }
@@ -86,9 +90,12 @@ impl Solver {
         match params.kind {
             SolverKind::CgJacobi => {
                 self.jacobi.setup(a)?;
-                conjugate_gradient(a, b, x, params, &mut self.jacobi, &mut self.work)
+                self.sliced.assign(a);
+                let s = &self.sliced;
+                conjugate_gradient(s, b, x, params, &mut self.jacobi, &mut self.work)
             }
             SolverKind::CgAmg | SolverKind::CgSa | SolverKind::Auto => {
+                self.sliced.assign(a);
                 if self.builds_next(params) {
                     return self.multigrid(params, a, b, x, ids);
                 }
@@ -120,17 +127,18 @@ impl Solver {
         if params.kind == SolverKind::CgAmg {
             let reuse = params.amg_reuse();
             let built = self.amg.prepare(a, ids, params.amg_coarsening, reuse)?;
-            let report = conjugate_gradient(a, b, x, params, &mut self.amg, &mut self.work)?;
+            let s = &self.sliced;
+            let report = conjugate_gradient(s, b, x, params, &mut self.amg, &mut self.work)?;
             self.amg.carry.solved(&report, built, reuse);
             return Ok(report);
         }
         let reuse = params.sa_reuse();
         let built = self.sa.prepare(a, ids, &params.into(), reuse)?;
         let mut cycle = SaCycle {
-            a,
+            a: &self.sliced,
             sa: &mut self.sa,
         };
-        let report = conjugate_gradient(a, b, x, params, &mut cycle, &mut self.work)?;
+        let report = conjugate_gradient(&self.sliced, b, x, params, &mut cycle, &mut self.work)?;
         self.sa.carry.solved(&report, built, reuse);
         Ok(report)
     }

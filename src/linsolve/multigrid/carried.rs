@@ -14,7 +14,7 @@
 
 use super::cycle::{CoarseSolve, Level, add_prolongation, vcycle};
 use super::smoother::Chebyshev;
-use crate::linsolve::CsrMatrix;
+use crate::linsolve::{CsrMatrix, RowProducts, SlicedMatrix};
 use rayon::prelude::*;
 
 const CHUNK: usize = 512;
@@ -66,7 +66,7 @@ impl CarriedFine {
     /// `x = M b` for the current matrix `a`, `levels` the hierarchy.
     pub fn vcycle(
         &mut self,
-        a: &CsrMatrix,
+        a: &SlicedMatrix,
         b: &[f64],
         x: &mut [f64],
         levels: &mut [Level],
@@ -79,7 +79,7 @@ impl CarriedFine {
         a.residual(b, x, &mut self.res);
         let rows = &self.rows;
         if rows.is_empty() {
-            lv.r.mul(&self.res, &mut lv.bc);
+            lv.r_sliced.mul(&self.res, &mut lv.bc);
         } else {
             // the transpose of the prolongation below (a row shared by several unknowns sums)
             self.res_old.clear();
@@ -89,12 +89,12 @@ impl CarriedFine {
                     self.res_old[o as usize] += self.res[u];
                 }
             }
-            lv.r.mul(&self.res_old, &mut lv.bc);
+            lv.r_sliced.mul(&self.res_old, &mut lv.bc);
         }
-        vcycle(&lv.ac, &lv.bc, &mut lv.xc, rest, coarse);
+        vcycle(&lv.ac_sliced, &lv.bc, &mut lv.xc, rest, coarse);
         let (p, xc) = (&lv.p, &lv.xc);
         if rows.is_empty() {
-            add_prolongation(p, xc, x, &mut self.res);
+            add_prolongation(&lv.p_sliced, xc, x, &mut self.res);
         } else {
             x.par_chunks_mut(CHUNK).enumerate().for_each(|(blk, c)| {
                 for (k, xk) in c.iter_mut().enumerate() {

@@ -4,7 +4,7 @@
 
 use super::coarse::DenseCholesky;
 use super::smoother::Chebyshev;
-use crate::linsolve::CsrMatrix;
+use crate::linsolve::{CsrMatrix, RowProducts, SlicedMatrix};
 use rayon::prelude::*;
 
 const CHUNK: usize = 512;
@@ -35,6 +35,10 @@ pub struct Level {
     pub r: CsrMatrix,
     /// The Galerkin matrix of the next level.
     pub ac: CsrMatrix,
+    /// P, R and the next level's matrix in slices, for the products of the cycle.
+    pub p_sliced: SlicedMatrix,
+    pub r_sliced: SlicedMatrix,
+    pub ac_sliced: SlicedMatrix,
     /// Residual on this level; right-hand side and solution on the next.
     pub res: Vec<f64>,
     pub bc: Vec<f64>,
@@ -42,6 +46,13 @@ pub struct Level {
 }
 
 impl Level {
+    /// The sliced copies of P, R and the next level's matrix, once these are built.
+    pub fn slice(&mut self) {
+        self.p_sliced.assign(&self.p);
+        self.r_sliced.assign(&self.r);
+        self.ac_sliced.assign(&self.ac);
+    }
+
     pub fn size_vectors(&mut self, n: usize, ncoarse: usize) {
         self.res.clear();
         self.res.resize(n, 0.0);
@@ -54,7 +65,7 @@ impl Level {
 
 /// `x = M b` on the level of matrix `a`, `levels` the ones from it down.
 pub fn vcycle(
-    a: &CsrMatrix,
+    a: &SlicedMatrix,
     b: &[f64],
     x: &mut [f64],
     levels: &mut [Level],
@@ -69,15 +80,15 @@ pub fn vcycle(
     };
     lv.smoother.smooth(a, b, x, true);
     a.residual(b, x, &mut lv.res);
-    lv.r.mul(&lv.res, &mut lv.bc);
-    vcycle(&lv.ac, &lv.bc, &mut lv.xc, rest, coarse);
+    lv.r_sliced.mul(&lv.res, &mut lv.bc);
+    vcycle(&lv.ac_sliced, &lv.bc, &mut lv.xc, rest, coarse);
     // the product in the residual's place (no longer needed)
-    add_prolongation(&lv.p, &lv.xc, x, &mut lv.res);
+    add_prolongation(&lv.p_sliced, &lv.xc, x, &mut lv.res);
     lv.smoother.smooth(a, b, x, false);
 }
 
 /// `x += P xc`, the product P xc written to `scratch` (as long as x) on the way.
-pub fn add_prolongation(p: &CsrMatrix, xc: &[f64], x: &mut [f64], scratch: &mut [f64]) {
+pub fn add_prolongation(p: &SlicedMatrix, xc: &[f64], x: &mut [f64], scratch: &mut [f64]) {
     x.par_chunks_mut(CHUNK)
         .zip(scratch.par_chunks_mut(CHUNK))
         .enumerate()

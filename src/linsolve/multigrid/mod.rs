@@ -20,7 +20,7 @@ mod strength;
 
 use super::carry::{Carry, Reuse};
 use super::cg::Preconditioner;
-use super::{CsrMatrix, SolverError};
+use super::{CsrMatrix, SlicedMatrix, SolverError};
 use crate::method::SolverParams;
 use assemble::Piece;
 use carried::CarriedFine;
@@ -219,6 +219,7 @@ impl SmoothedAggregation {
                 &mut lv.ac,
             );
             lv.size_vectors(cur.n, nc);
+            lv.slice();
             lap(&mut self.timing.galerkin_s);
             self.used += 1;
             self.sizes.push(nc);
@@ -233,7 +234,7 @@ impl SmoothedAggregation {
     }
 
     /// `z = M r`, one V-cycle, `a` the matrix the hierarchy was built for.
-    pub fn apply(&mut self, a: &CsrMatrix, r: &[f64], z: &mut [f64]) {
+    pub fn apply(&mut self, a: &SlicedMatrix, r: &[f64], z: &mut [f64]) {
         let clock = Instant::now();
         vcycle(a, r, z, &mut self.levels[..self.used], &mut self.coarse);
         self.timing.cycle_s += clock.elapsed().as_secs_f64();
@@ -265,7 +266,8 @@ fn setup_coarsest(
 /// The V-cycle of a hierarchy as CG's preconditioner for `a`: the matrix it was built for, or
 /// a later one (the finest level refreshed).
 pub struct SaCycle<'a> {
-    pub a: &'a CsrMatrix,
+    /// The matrix in slices.
+    pub a: &'a SlicedMatrix,
     pub sa: &'a mut SmoothedAggregation,
 }
 

@@ -4,7 +4,7 @@
 //! norm). The operator p(D^-1 A) D^-1 is symmetric positive definite, so the same smoothing
 //! before and after the coarse correction makes the V-cycle symmetric; every pass is per row.
 
-use crate::linsolve::CsrMatrix;
+use crate::linsolve::{CsrMatrix, RowProducts};
 use rayon::prelude::*;
 
 /// Rows per task.
@@ -49,7 +49,7 @@ impl Chebyshev {
 
     /// `x <- x + p(D^-1 A) D^-1 (b - A x)`; with `zero` the incoming x is taken as zero (and
     /// need not be initialised).
-    pub fn smooth(&mut self, a: &CsrMatrix, b: &[f64], x: &mut [f64], zero: bool) {
+    pub fn smooth(&mut self, a: &impl RowProducts, b: &[f64], x: &mut [f64], zero: bool) {
         let hi = self.lambda_max;
         let lo = hi / RATIO;
         let theta = 0.5 * (hi + lo);

@@ -68,8 +68,9 @@ pub(crate) fn cycle_asymmetry(a: &CsrMatrix, s: &SaSettings) -> f64 {
     sa.build(a, s).expect("a hierarchy");
     let (r1, r2) = (noise(a.n, 1), noise(a.n, 2));
     let (mut z1, mut z2) = (vec![0.0; a.n], vec![0.0; a.n]);
-    sa.apply(a, &r1, &mut z1);
-    sa.apply(a, &r2, &mut z2);
+    let sliced = SlicedMatrix::from(a);
+    sa.apply(&sliced, &r1, &mut z1);
+    sa.apply(&sliced, &r2, &mut z2);
     let (p, q) = (det_dot(&z1, &r2), det_dot(&r1, &z2));
     assert!(p > 0.0 && det_dot(&z1, &r1) > 0.0);
     (p - q).abs() / p.abs().max(q.abs())
@@ -82,12 +83,16 @@ pub(crate) fn cg_against_direct(a: &CsrMatrix, b: &[f64]) -> (usize, f64) {
     let mut sa = SmoothedAggregation::default();
     sa.build(a, &(&p).into()).expect("a hierarchy");
     let mut x = vec![0.0; a.n];
+    let sliced = SlicedMatrix::from(a);
     let rep = conjugate_gradient(
         a,
         b,
         &mut x,
         &p,
-        &mut SaCycle { a, sa: &mut sa },
+        &mut SaCycle {
+            a: &sliced,
+            sa: &mut sa,
+        },
         &mut CgWork::default(),
     )
     .expect("CG converges");
@@ -296,8 +301,9 @@ fn a_carried_hierarchy_preconditions_a_later_system() {
     // the carried cycle is symmetric positive definite (CG's requirement)
     let (r1, r2) = (noise(a2.n, 7), noise(a2.n, 8));
     let (mut z1, mut z2) = (vec![0.0; a2.n], vec![0.0; a2.n]);
+    let sliced = SlicedMatrix::from(&a2);
     let mut cycle = SaCycle {
-        a: &a2,
+        a: &sliced,
         sa: &mut solver.sa,
     };
     cycle.apply(&r1, &mut z1).unwrap();

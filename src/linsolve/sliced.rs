@@ -1,0 +1,212 @@
+//! The matrix of a solve in sliced ELLPACK form (SELL-4) for its products with vectors: the
+//! rows in slices of four, each slice padded to its longest row and stored entry by entry
+//! across its four rows, so one pass multiplies four rows at once (four independent sums, and
+//! with AVX2 one gather of the four x entries). Each row is summed in column order from zero,
+//! its padding (zeros) last: the sums of the CSR product, to the last bit.
+//!
+//! Built once for each matrix (O(nnz)); a solve multiplies by it some 80 times.
+
+use super::CsrMatrix;
+use multiversion::multiversion;
+use rayon::prelude::*;
+
+/// Rows per slice.
+pub const SLICE: usize = 4;
+/// Rows per parallel task of the products (a whole number of slices).
+const BLOCK: usize = 1024;
+
+/// A matrix's rows as products: `out[k]` = row `first + k` times x.
+pub trait RowProducts: Sync {
+    /// Number of rows.
+    fn rows(&self) -> usize;
+
+    /// `out[k]` = row `first + k` times x for the rows `out` covers; `first` a multiple of
+    /// [`SLICE`] (a task's block, serial).
+    fn rows_dot(&self, first: usize, x: &[f64], out: &mut [f64]);
+
+    /// `y = A x`
+    fn mul(&self, x: &[f64], y: &mut [f64]) {
+        y.par_chunks_mut(BLOCK)
+            .enumerate()
+            .for_each(|(blk, yc)| self.rows_dot(blk * BLOCK, x, yc));
+    }
+
+    /// `r = b - A x`
+    fn residual(&self, b: &[f64], x: &[f64], r: &mut [f64]) {
+        r.par_chunks_mut(BLOCK).enumerate().for_each(|(blk, rc)| {
+            self.rows_dot(blk * BLOCK, x, rc);
+            for (ri, bi) in rc.iter_mut().zip(&b[blk * BLOCK..]) {
+                *ri = bi - *ri;
+            }
+        });
+    }
+}
+
+impl RowProducts for CsrMatrix {
+    fn rows(&self) -> usize {
+        self.n
+    }
+
+    fn rows_dot(&self, first: usize, x: &[f64], out: &mut [f64]) {
+        CsrMatrix::rows_dot(self, first, x, out);
+    }
+}
+
+/// A CSR matrix in slices of [`SLICE`] rows.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SlicedMatrix {
+    pub n: usize,
+    /// Slice s holds entries `slice_start[s]..slice_start[s + 1]`, `SLICE` per pass.
+    slice_start: Vec<usize>,
+    col: Vec<u32>,
+    val: Vec<f64>,
+}
+
+impl From<&CsrMatrix> for SlicedMatrix {
+    fn from(a: &CsrMatrix) -> Self {
+        let mut s = SlicedMatrix::default();
+        s.assign(a);
+        s
+    }
+}
+
+impl SlicedMatrix {
+    /// Become `a` in slices (the buffers reused). A padding entry is a zero in a column the
+    /// slice already reads (the row's last, or the slice's first), so it adds only zero.
+    pub fn assign(&mut self, a: &CsrMatrix) {
+        self.n = a.n;
+        self.slice_start.clear();
+        self.col.clear();
+        self.val.clear();
+        self.slice_start.push(0);
+        for first in (0..a.n).step_by(SLICE) {
+            let last = (first + SLICE).min(a.n);
+            let len = |i: usize| a.row_start[i + 1] - a.row_start[i];
+            let width = (first..last).map(len).max().unwrap_or(0);
+            let any = (first..last)
+                .find(|&i| len(i) > 0)
+                .map_or(0, |i| a.col[a.row_start[i]]);
+            for k in 0..width {
+                for r in 0..SLICE {
+                    let i = first + r;
+                    let (c, v) = if i < last && k < len(i) {
+                        let q = a.row_start[i] + k;
+                        (a.col[q], a.val[q])
+                    } else if i < last && len(i) > 0 {
+                        (a.col[a.row_start[i + 1] - 1], 0.0)
+                    } else {
+                        (any, 0.0)
+                    };
+                    self.col.push(c);
+                    self.val.push(v);
+                }
+            }
+            self.slice_start.push(self.col.len());
+        }
+    }
+}
+
+impl RowProducts for SlicedMatrix {
+    fn rows(&self) -> usize {
+        self.n
+    }
+
+    #[inline]
+    fn rows_dot(&self, first: usize, x: &[f64], out: &mut [f64]) {
+        debug_assert_eq!(first % SLICE, 0, "a product starts at a slice");
+        let s0 = first / SLICE;
+        let s1 = (first + out.len()).div_ceil(SLICE);
+        slices_dot(&self.slice_start[s0..=s1], &self.col, &self.val, x, out);
+    }
+}
+
+/// The slices whose entries `bounds` delimit, times x, into `out` (the rows of those slices,
+/// the last perhaps cut short). Compiled also for AVX2, chosen at run time.
+#[multiversion(targets("x86_64+avx2"))]
+fn slices_dot(bounds: &[usize], col: &[u32], val: &[f64], x: &[f64], out: &mut [f64]) {
+    let slice_dot = |s: &[usize]| {
+        let mut sum = [0.0f64; SLICE];
+        for (c, v) in col[s[0]..s[1]]
+            .chunks_exact(SLICE)
+            .zip(val[s[0]..s[1]].chunks_exact(SLICE))
+        {
+            for r in 0..SLICE {
+                sum[r] += v[r] * x[c[r] as usize];
+            }
+        }
+        sum
+    };
+    let mut whole = out.chunks_exact_mut(SLICE);
+    let mut slices = bounds.windows(2);
+    for (o, s) in (&mut whole).zip(&mut slices) {
+        // a fixed-size copy (a variable one calls memmove)
+        let o: &mut [f64; SLICE] = o.try_into().expect("a whole slice");
+        *o = slice_dot(s);
+    }
+    let rest = whole.into_remainder();
+    if let Some(s) = slices.next().filter(|_| !rest.is_empty()) {
+        let sum = slice_dot(s);
+        rest.copy_from_slice(&sum[..rest.len()]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A random matrix of `n` rows of 0 to 20 entries in `ncols` columns.
+    fn random(n: usize, ncols: usize, seed: u64) -> CsrMatrix {
+        let mut a = CsrMatrix {
+            n,
+            row_start: vec![0],
+            ..Default::default()
+        };
+        let mut seed = seed;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as usize
+        };
+        for _ in 0..n {
+            let len = next() % 21;
+            let mut cols: Vec<u32> = (0..len).map(|_| (next() % ncols) as u32).collect();
+            cols.sort_unstable();
+            cols.dedup();
+            for c in cols {
+                a.col.push(c);
+                a.val.push((next() % 1000) as f64 / 7.0 - 70.0);
+            }
+            a.row_start.push(a.col.len());
+        }
+        a
+    }
+
+    #[test]
+    fn slices_give_the_bits_of_the_csr_rows() {
+        // square and rectangular, row counts not a multiple of the slice nor of the block
+        for (n, ncols) in [
+            (2 * BLOCK + 37, 2 * BLOCK + 37),
+            (3001, 700),
+            (3, 5),
+            (0, 4),
+        ] {
+            let a = random(n, ncols, 12345 + n as u64);
+            let s = SlicedMatrix::from(&a);
+            let x: Vec<f64> = (0..ncols).map(|i| (i as f64 * 0.37).sin()).collect();
+            let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.11).cos()).collect();
+            let (mut y, mut r) = (vec![0.0; n], vec![0.0; n]);
+            s.mul(&x, &mut y);
+            s.residual(&b, &x, &mut r);
+            for i in 0..n {
+                let d = a.row_dot(i, &x);
+                // equal (a padding zero may only turn a -0 sum into +0)
+                assert!(
+                    y[i] == d && (y[i].to_bits() == d.to_bits() || d == 0.0),
+                    "row {i}"
+                );
+                assert_eq!(r[i].to_bits(), (b[i] - d).to_bits(), "row {i}");
+            }
+        }
+    }
+}
