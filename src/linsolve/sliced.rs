@@ -7,7 +7,6 @@
 //! Built once for each matrix (O(nnz)); a solve multiplies by it some 80 times.
 
 use super::CsrMatrix;
-use multiversion::multiversion;
 use rayon::prelude::*;
 
 /// Rows per slice.
@@ -60,6 +59,8 @@ pub struct SlicedMatrix {
     slice_start: Vec<usize>,
     col: Vec<u32>,
     val: Vec<f64>,
+    /// One more than the largest column (0 if none): the least length of x.
+    ncols: usize,
 }
 
 impl From<&CsrMatrix> for SlicedMatrix {
@@ -103,6 +104,7 @@ impl SlicedMatrix {
             }
             self.slice_start.push(self.col.len());
         }
+        self.ncols = a.col.iter().max().map_or(0, |&c| c as usize + 1);
     }
 }
 
@@ -113,7 +115,10 @@ impl RowProducts for SlicedMatrix {
 
     #[inline]
     fn rows_dot(&self, first: usize, x: &[f64], out: &mut [f64]) {
-        debug_assert_eq!(first % SLICE, 0, "a product starts at a slice");
+        assert!(
+            first.is_multiple_of(SLICE) && x.len() >= self.ncols,
+            "a product starts at a slice, with an x as long as the columns"
+        );
         let s0 = first / SLICE;
         let s1 = (first + out.len()).div_ceil(SLICE);
         slices_dot(&self.slice_start[s0..=s1], &self.col, &self.val, x, out);
@@ -121,10 +126,21 @@ impl RowProducts for SlicedMatrix {
 }
 
 /// The slices whose entries `bounds` delimit, times x, into `out` (the rows of those slices,
-/// the last perhaps cut short). Compiled also for AVX2, chosen at run time.
-#[multiversion(targets("x86_64+avx2"))]
+/// the last perhaps cut short). Every column is below `x.len()` (checked by the caller).
 fn slices_dot(bounds: &[usize], col: &[u32], val: &[f64], x: &[f64], out: &mut [f64]) {
-    let slice_dot = |s: &[usize]| {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && x.len() <= i32::MAX as usize {
+        // SAFETY: AVX2 is present; every column indexes x (the caller checked x against
+        // the largest column) and fits an i32; slices hold whole passes of SLICE entries.
+        unsafe { slices_dot_avx2(bounds, col, val, x, out) };
+        return;
+    }
+    slices_dot_scalar(bounds, col, val, x, out);
+}
+
+/// [`slices_dot`] without SIMD (four independent sums a pass).
+fn slices_dot_scalar(bounds: &[usize], col: &[u32], val: &[f64], x: &[f64], out: &mut [f64]) {
+    for (s, o) in bounds.windows(2).zip(out.chunks_mut(SLICE)) {
         let mut sum = [0.0f64; SLICE];
         for (c, v) in col[s[0]..s[1]]
             .chunks_exact(SLICE)
@@ -134,19 +150,49 @@ fn slices_dot(bounds: &[usize], col: &[u32], val: &[f64], x: &[f64], out: &mut [
                 sum[r] += v[r] * x[c[r] as usize];
             }
         }
-        sum
-    };
-    let mut whole = out.chunks_exact_mut(SLICE);
-    let mut slices = bounds.windows(2);
-    for (o, s) in (&mut whole).zip(&mut slices) {
-        // a fixed-size copy (a variable one calls memmove)
-        let o: &mut [f64; SLICE] = o.try_into().expect("a whole slice");
-        *o = slice_dot(s);
+        if let Ok(o) = <&mut [f64; SLICE]>::try_from(&mut *o) {
+            // a fixed-size copy (a variable one calls memmove)
+            *o = sum;
+        } else {
+            o.copy_from_slice(&sum[..o.len()]);
+        }
     }
-    let rest = whole.into_remainder();
-    if let Some(s) = slices.next().filter(|_| !rest.is_empty()) {
-        let sum = slice_dot(s);
-        rest.copy_from_slice(&sum[..rest.len()]);
+}
+
+/// [`slices_dot`] with AVX2: one gather of the four x entries a pass, then a product and a
+/// sum per lane (not fused: the bits of the scalar loop).
+///
+/// # Safety
+/// The CPU has AVX2; every `col` entry of the slices is below `x.len()` <= `i32::MAX`; each
+/// slice's entries are a whole number of passes of [`SLICE`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn slices_dot_avx2(bounds: &[usize], col: &[u32], val: &[f64], x: &[f64], out: &mut [f64]) {
+    use std::arch::x86_64::*;
+    for (s, o) in bounds.windows(2).zip(out.chunks_mut(SLICE)) {
+        let (lo, hi) = (s[0], s[1]);
+        assert!(hi <= col.len() && hi <= val.len() && (hi - lo).is_multiple_of(SLICE));
+        let mut acc = _mm256_setzero_pd();
+        let mut q = lo;
+        while q < hi {
+            // SAFETY: q..q + 4 lies within col and val (asserted); the columns index x
+            let (v, xv) = unsafe {
+                let idx = _mm_loadu_si128(col.as_ptr().add(q) as *const __m128i);
+                let v = _mm256_loadu_pd(val.as_ptr().add(q));
+                (v, _mm256_i32gather_pd::<8>(x.as_ptr(), idx))
+            };
+            acc = _mm256_add_pd(acc, _mm256_mul_pd(v, xv));
+            q += SLICE;
+        }
+        if o.len() == SLICE {
+            // SAFETY: o holds four f64
+            unsafe { _mm256_storeu_pd(o.as_mut_ptr(), acc) };
+        } else {
+            let mut sum = [0.0f64; SLICE];
+            // SAFETY: sum holds four f64
+            unsafe { _mm256_storeu_pd(sum.as_mut_ptr(), acc) };
+            o.copy_from_slice(&sum[..o.len()]);
+        }
     }
 }
 
@@ -207,6 +253,10 @@ mod tests {
                 );
                 assert_eq!(r[i].to_bits(), (b[i] - d).to_bits(), "row {i}");
             }
+            // the portable loop too (the products above take AVX2 where the CPU has it)
+            let mut ys = vec![0.0; n];
+            slices_dot_scalar(&s.slice_start, &s.col, &s.val, &x, &mut ys);
+            assert!(ys.iter().zip(&y).all(|(u, v)| u.to_bits() == v.to_bits()));
         }
     }
 }
