@@ -329,20 +329,23 @@ impl PressureSystem {
         p: &mut Particles<D>,
     ) -> usize {
         let nu = self.particle.len();
-        self.reached.clear();
-        self.reached.resize(nu, false);
+        // the anchored unknowns (a Dirichlet neighbour), in parallel; the search from them in
+        // unknown order
+        let (particle, unknown, carrier) = (&self.particle, &self.unknown, &p.carrier);
+        (0..nu)
+            .into_par_iter()
+            .with_min_len(512)
+            .map(|u| {
+                nb.range(particle[u] as usize).any(|q| {
+                    let j = nb.j[q] as usize;
+                    w_lap[q] > 0.0 && carrier[j] && unknown[j] == NONE
+                })
+            })
+            .collect_into_vec(&mut self.reached);
         self.queue.clear();
-        for u in 0..nu {
-            let i = self.particle[u] as usize;
-            let anchored = nb.range(i).any(|q| {
-                let j = nb.j[q] as usize;
-                w_lap[q] > 0.0 && p.carrier[j] && self.unknown[j] == NONE
-            });
-            if anchored {
-                self.reached[u] = true;
-                self.queue.push(u as u32);
-            }
-        }
+        let reached = &self.reached;
+        self.queue
+            .extend((0..nu as u32).filter(|&u| reached[u as usize]));
         let m = &self.matrix;
         let mut head = 0;
         while head < self.queue.len() {
