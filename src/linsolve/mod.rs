@@ -16,7 +16,7 @@ pub use csr::CsrMatrix;
 pub use direct::cholesky_solve;
 pub use multigrid::{SaCycle, SaSettings, SaTiming, SmoothedAggregation};
 pub use reduce::{det_dot, det_sum};
-pub use sliced::{RowProducts, SLICE, SlicedMatrix};
+pub use sliced::{RowProducts, SlicedMatrix};
 
 use crate::method::{SolverKind, SolverParams};
 
@@ -87,15 +87,17 @@ impl Solver {
         x: &mut [f64],
         ids: &[u32],
     ) -> Result<SolveReport, SolverError> {
+        if params.kind != SolverKind::Direct {
+            // every CG backend multiplies by the sliced copy
+            self.sliced.assign(a);
+        }
         match params.kind {
             SolverKind::CgJacobi => {
                 self.jacobi.setup(a)?;
-                self.sliced.assign(a);
                 let s = &self.sliced;
                 conjugate_gradient(s, b, x, params, &mut self.jacobi, &mut self.work)
             }
             SolverKind::CgAmg | SolverKind::CgSa | SolverKind::Auto => {
-                self.sliced.assign(a);
                 if self.builds_next(params) {
                     return self.multigrid(params, a, b, x, ids);
                 }

@@ -10,7 +10,7 @@ use super::CsrMatrix;
 use rayon::prelude::*;
 
 /// Rows per slice.
-pub const SLICE: usize = 4;
+const SLICE: usize = 4;
 /// Rows per parallel task of the products (a whole number of slices).
 const BLOCK: usize = 1024;
 
@@ -54,7 +54,7 @@ impl RowProducts for CsrMatrix {
 /// A CSR matrix in slices of [`SLICE`] rows.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SlicedMatrix {
-    pub n: usize,
+    n: usize,
     /// Slice s holds entries `slice_start[s]..slice_start[s + 1]`, `SLICE` per pass.
     slice_start: Vec<usize>,
     col: Vec<u32>,
@@ -229,8 +229,9 @@ mod tests {
     }
 
     #[test]
-    fn slices_give_the_bits_of_the_csr_rows() {
-        // square and rectangular, row counts not a multiple of the slice nor of the block
+    fn slices_and_csr_row_pairs_give_the_bits_of_one_row_at_a_time() {
+        // square and rectangular, row counts not a multiple of the slice nor of the block,
+        // pairs of rows of unequal length
         for (n, ncols) in [
             (2 * BLOCK + 37, 2 * BLOCK + 37),
             (3001, 700),
@@ -242,10 +243,16 @@ mod tests {
             let x: Vec<f64> = (0..ncols).map(|i| (i as f64 * 0.37).sin()).collect();
             let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.11).cos()).collect();
             let (mut y, mut r) = (vec![0.0; n], vec![0.0; n]);
+            let (mut yc, mut rc) = (vec![0.0; n], vec![0.0; n]);
             s.mul(&x, &mut y);
             s.residual(&b, &x, &mut r);
+            a.mul(&x, &mut yc);
+            a.residual(&b, &x, &mut rc);
             for i in 0..n {
                 let d = a.row_dot(i, &x);
+                // CSR's rows in pairs: exactly one row at a time
+                assert_eq!(yc[i].to_bits(), d.to_bits(), "csr row {i}");
+                assert_eq!(rc[i].to_bits(), (b[i] - d).to_bits(), "csr row {i}");
                 // equal (a padding zero may only turn a -0 sum into +0)
                 assert!(
                     y[i] == d && (y[i].to_bits() == d.to_bits() || d == 0.0),
