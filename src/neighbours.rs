@@ -25,6 +25,8 @@ pub struct NeighbourList {
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
     fill: Vec<u32>,
+    /// `sorted_pos[k]` = the position of particle `sorted[k]`, a flat `[f64; D]` per entry.
+    sorted_pos: Vec<f64>,
     rows: RowBuilder,
 }
 
@@ -51,8 +53,12 @@ impl NeighbourList {
         let n = pos.len();
         let grid = Grid::<D>::fit(pos, self.radius);
         // counting sort of particles by cell
-        self.cell_of.clear();
-        self.cell_of.extend(pos.iter().map(|p| grid.cell(p) as u32));
+        self.cell_of.resize(n, 0);
+        self.cell_of
+            .par_iter_mut()
+            .zip(pos.par_iter())
+            .with_min_len(4096)
+            .for_each(|(c, p)| *c = grid.cell(p) as u32);
         self.cell_start.clear();
         self.cell_start.resize(grid.total + 1, 0);
         for &c in &self.cell_of {
@@ -70,9 +76,18 @@ impl NeighbourList {
             self.sorted[*slot as usize] = i as u32;
             *slot += 1;
         }
+        // the positions in cell order: each run of cells below is one contiguous slice
+        let sorted = &self.sorted;
+        self.sorted_pos.resize(n * D, 0.0);
+        self.sorted_pos
+            .par_chunks_exact_mut(D)
+            .zip(sorted.par_iter())
+            .with_min_len(4096)
+            .for_each(|(x, &i)| x.copy_from_slice(&pos[i as usize]));
         // search, row by row in parallel, each particle's neighbours in ascending index order
         let r2max = self.radius * self.radius;
         let (cell_of, cell_start, sorted) = (&self.cell_of, &self.cell_start, &self.sorted);
+        let sorted_pos = &self.sorted_pos;
         self.rows.build(
             n,
             |i, js, rs| {
@@ -80,22 +95,13 @@ impl NeighbourList {
                 let pi = &pos[i];
                 grid.for_each_adjacent_run(cell_of[i] as usize, |lo, hi| {
                     let (a, b) = (cell_start[lo] as usize, cell_start[hi + 1] as usize);
-                    for &jj in &sorted[a..b] {
-                        let j = jj as usize;
-                        if j == i {
-                            continue;
-                        }
-                        let mut d2 = 0.0;
-                        for k in 0..D {
-                            let d = pos[j][k] - pi[k];
-                            d2 += d * d;
-                        }
-                        if d2 < r2max {
-                            js.push(jj);
-                            rs.push(d2.sqrt());
-                        }
-                    }
+                    let near = sorted_pos[a * D..b * D].chunks_exact(D);
+                    keep_within(r2max, i as u32, pi, &sorted[a..b], near, js, rs);
                 });
+                // the squared distances kept become distances
+                for r in &mut rs[before..] {
+                    *r = r.sqrt();
+                }
                 sort_pairs(&mut js[before..], &mut rs[before..]);
             },
             &mut self.start,
@@ -120,6 +126,44 @@ impl NeighbourList {
                 *r = crate::dim::norm(&crate::dim::sub(&pos[j[p] as usize], &pos[i]));
             }
         });
+    }
+}
+
+/// Append to `js` the candidates closer than `sqrt(r2max)` to `pi` (other than `i` itself) and
+/// to `rs` their squared distances. Branch-free: every candidate is written at the end and
+/// kept by advancing the length, so an unpredictable hit costs no misprediction.
+#[inline(always)]
+fn keep_within<'a, const D: usize>(
+    r2max: f64,
+    i: u32,
+    pi: &Vector<D>,
+    candidates: &[u32],
+    near: impl Iterator<Item = &'a [f64]>,
+    js: &mut Vec<u32>,
+    rs: &mut Vec<f64>,
+) {
+    js.reserve(candidates.len());
+    rs.reserve(candidates.len());
+    let mut len = js.len();
+    let (jp, rp) = (js.as_mut_ptr(), rs.as_mut_ptr());
+    for (&jj, pj) in candidates.iter().zip(near) {
+        let mut d2 = 0.0;
+        for k in 0..D {
+            let d = pj[k] - pi[k];
+            d2 += d * d;
+        }
+        // SAFETY: both vectors hold at least `len + candidates.len()` slots (reserved above)
+        // and `len` grows by at most one per candidate; the slots below `len` are written.
+        unsafe {
+            jp.add(len).write(jj);
+            rp.add(len).write(d2);
+        }
+        len += usize::from(d2 < r2max && jj != i);
+    }
+    // SAFETY: every slot below `len` was written above (or before the call).
+    unsafe {
+        js.set_len(len);
+        rs.set_len(len);
     }
 }
 

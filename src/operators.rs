@@ -53,6 +53,8 @@ impl<const D: usize> Operators<D> {
         w_small.resize(nb.r.len(), 0.0);
         w_lap.resize(nb.r.len(), 0.0);
         let (ks, kl) = (self.small, self.lap);
+        // the default radii are equal: one evaluation serves both
+        let same = ks == kl;
         w_small
             .par_iter_mut()
             .zip(w_lap.par_iter_mut())
@@ -60,7 +62,7 @@ impl<const D: usize> Operators<D> {
             .with_min_len(4096)
             .for_each(|((ws, wl), &r)| {
                 *ws = ks.w(r);
-                *wl = kl.w(r);
+                *wl = if same { *ws } else { kl.w(r) };
             });
     }
 

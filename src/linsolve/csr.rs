@@ -19,6 +19,12 @@ impl CsrMatrix {
         self.val.len()
     }
 
+    /// Number of entries in row i.
+    #[inline(always)]
+    pub fn row_len(&self, i: usize) -> usize {
+        self.row_start[i + 1] - self.row_start[i]
+    }
+
     /// Row i times x.
     #[inline(always)]
     pub fn row_dot(&self, i: usize, x: &[f64]) -> f64 {

@@ -76,35 +76,69 @@ impl SlicedMatrix {
     /// slice already reads (the row's last, or the slice's first), so it adds only zero.
     pub fn assign(&mut self, a: &CsrMatrix) {
         self.n = a.n;
-        self.slice_start.clear();
-        self.col.clear();
-        self.val.clear();
-        self.slice_start.push(0);
-        for first in (0..a.n).step_by(SLICE) {
-            let last = (first + SLICE).min(a.n);
-            let len = |i: usize| a.row_start[i + 1] - a.row_start[i];
-            let width = (first..last).map(len).max().unwrap_or(0);
-            let any = (first..last)
-                .find(|&i| len(i) > 0)
-                .map_or(0, |i| a.col[a.row_start[i]]);
-            for k in 0..width {
-                for r in 0..SLICE {
-                    let i = first + r;
-                    let (c, v) = if i < last && k < len(i) {
-                        let q = a.row_start[i] + k;
-                        (a.col[q], a.val[q])
-                    } else if i < last && len(i) > 0 {
-                        (a.col[a.row_start[i + 1] - 1], 0.0)
-                    } else {
-                        (any, 0.0)
-                    };
-                    self.col.push(c);
-                    self.val.push(v);
-                }
-            }
-            self.slice_start.push(self.col.len());
+        let slices = a.n.div_ceil(SLICE);
+        // each slice's entries (its longest row, SLICE times), then their offsets
+        self.slice_start.resize(slices + 1, 0);
+        self.slice_start[0] = 0;
+        self.slice_start[1..]
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(s, w)| {
+                let (first, last) = (s * SLICE, (s * SLICE + SLICE).min(a.n));
+                *w = SLICE * (first..last).map(|i| a.row_len(i)).max().unwrap_or(0);
+            });
+        for s in 0..slices {
+            self.slice_start[s + 1] += self.slice_start[s];
         }
-        self.ncols = a.col.iter().max().map_or(0, |&c| c as usize + 1);
+        let total = self.slice_start[slices];
+        self.col.resize(total, 0);
+        self.val.resize(total, 0.0);
+        fill_slices(a, &self.slice_start, 0, &mut self.col, &mut self.val);
+        self.ncols = a.col.par_iter().max().map_or(0, |&c| c as usize + 1);
+    }
+}
+
+/// Write the slices `first..` that `bounds` delimits (`bounds[0]` where `col` and `val`
+/// begin) of `a`, halving the work down to blocks of [`BLOCK`] rows.
+fn fill_slices(a: &CsrMatrix, bounds: &[usize], first: usize, col: &mut [u32], val: &mut [f64]) {
+    let slices = bounds.len() - 1;
+    if slices > BLOCK / SLICE {
+        let mid = slices / 2;
+        let split = bounds[mid] - bounds[0];
+        let (c0, c1) = col.split_at_mut(split);
+        let (v0, v1) = val.split_at_mut(split);
+        rayon::join(
+            || fill_slices(a, &bounds[..=mid], first, c0, v0),
+            || fill_slices(a, &bounds[mid..], first + mid, c1, v1),
+        );
+        return;
+    }
+    let mut q = 0;
+    for (k, w) in bounds.windows(2).enumerate() {
+        let first = (first + k) * SLICE;
+        let last = (first + SLICE).min(a.n);
+        let width = (w[1] - w[0]) / SLICE;
+        let len = |i: usize| a.row_len(i);
+        let any = (first..last)
+            .find(|&i| len(i) > 0)
+            .map_or(0, |i| a.col[a.row_start[i]]);
+        for k in 0..width {
+            for r in 0..SLICE {
+                let i = first + r;
+                let (c, v) = if i < last && k < len(i) {
+                    let e = a.row_start[i] + k;
+                    (a.col[e], a.val[e])
+                } else if i < last && len(i) > 0 {
+                    (a.col[a.row_start[i + 1] - 1], 0.0)
+                } else {
+                    (any, 0.0)
+                };
+                col[q] = c;
+                val[q] = v;
+                q += 1;
+            }
+        }
     }
 }
 

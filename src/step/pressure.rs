@@ -26,11 +26,12 @@ use crate::operators::Operators;
 use crate::particles::{Kind, Particles, faces};
 use crate::rows::RowBuilder;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 const NONE: u32 = u32::MAX;
 
 /// Buffers of the pressure equation, reused every step.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Default)]
 pub struct PressureSystem {
     /// Unknown index of each particle, `u32::MAX` if it is not an unknown.
     pub unknown: Vec<u32>,
@@ -41,6 +42,9 @@ pub struct PressureSystem {
     pub x: Vec<f64>,
     rows: RowBuilder,
     queue: Vec<u32>,
+    /// By unknown: a Dirichlet (surface) particle among its Laplacian neighbours, marked by
+    /// the assembly, which visits them anyway.
+    anchored: Vec<AtomicBool>,
     reached: Vec<bool>,
     pub solver: Solver,
 }
@@ -84,7 +88,7 @@ impl PressureSystem {
             if method.compressibility > 0.0 {
                 break;
             }
-            let found = self.isolate_unanchored(nb, w_lap, p);
+            let found = self.isolate_unanchored(p);
             if found == 0 {
                 break;
             }
@@ -186,6 +190,10 @@ impl PressureSystem {
         let (unknown, particle) = (&self.unknown, &self.particle);
         let m = &mut self.matrix;
         m.n = particle.len();
+        self.anchored.truncate(particle.len());
+        self.anchored
+            .resize_with(particle.len(), AtomicBool::default);
+        let anchored = &self.anchored;
         self.rows.build(
             particle.len(),
             |u, cols, vals| {
@@ -196,6 +204,7 @@ impl PressureSystem {
                     diag_extra
                 };
                 let mut diag_slot = None;
+                let mut anchor = false;
                 for q in nb.range(i) {
                     let w = w_lap[q];
                     let j = nb.j[q] as usize;
@@ -205,6 +214,7 @@ impl PressureSystem {
                     let a = coef * w;
                     diag += a;
                     let uj = unknown[j];
+                    anchor |= uj == NONE && w > 0.0;
                     if uj != NONE {
                         if diag_slot.is_none() && uj > u as u32 {
                             diag_slot = Some(cols.len());
@@ -224,6 +234,7 @@ impl PressureSystem {
                     }
                 };
                 vals[slot] = diag;
+                anchored[u].store(anchor, Ordering::Relaxed);
             },
             &mut m.row_start,
             &mut m.col,
@@ -322,25 +333,14 @@ impl PressureSystem {
 
     /// Mark as surface every unknown whose connected group touches no Dirichlet particle
     /// (the matrix would be singular there). Returns how many were marked.
-    fn isolate_unanchored<const D: usize>(
-        &mut self,
-        nb: &NeighbourList,
-        w_lap: &[f64],
-        p: &mut Particles<D>,
-    ) -> usize {
+    fn isolate_unanchored<const D: usize>(&mut self, p: &mut Particles<D>) -> usize {
         let nu = self.particle.len();
-        // the anchored unknowns (a Dirichlet neighbour), in parallel; the search from them in
-        // unknown order
-        let (particle, unknown, carrier) = (&self.particle, &self.unknown, &p.carrier);
+        // from the unknowns the assembly found anchored, in unknown order
+        let anchored = &self.anchored;
         (0..nu)
             .into_par_iter()
-            .with_min_len(512)
-            .map(|u| {
-                nb.range(particle[u] as usize).any(|q| {
-                    let j = nb.j[q] as usize;
-                    w_lap[q] > 0.0 && carrier[j] && unknown[j] == NONE
-                })
-            })
+            .with_min_len(4096)
+            .map(|u| anchored[u].load(Ordering::Relaxed))
             .collect_into_vec(&mut self.reached);
         self.queue.clear();
         let reached = &self.reached;
