@@ -31,7 +31,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 const NONE: u32 = u32::MAX;
 
 /// Buffers of the pressure equation, reused every step.
-#[derive(Debug, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct PressureSystem {
     /// Unknown index of each particle, `u32::MAX` if it is not an unknown.
     pub unknown: Vec<u32>,
@@ -44,9 +44,24 @@ pub struct PressureSystem {
     queue: Vec<u32>,
     /// By unknown: a Dirichlet (surface) particle among its Laplacian neighbours, marked by
     /// the assembly, which visits them anyway.
-    anchored: Vec<AtomicBool>,
+    anchored: Flags,
     reached: Vec<bool>,
     pub solver: Solver,
+}
+
+/// Flags set from parallel tasks (one writer each).
+#[derive(Debug, Default)]
+struct Flags(Vec<AtomicBool>);
+
+impl Clone for Flags {
+    fn clone(&self) -> Self {
+        Flags(
+            self.0
+                .iter()
+                .map(|f| AtomicBool::new(f.load(Ordering::Relaxed)))
+                .collect(),
+        )
+    }
 }
 
 /// Physical inputs of one assembly.
@@ -190,10 +205,11 @@ impl PressureSystem {
         let (unknown, particle) = (&self.unknown, &self.particle);
         let m = &mut self.matrix;
         m.n = particle.len();
-        self.anchored.truncate(particle.len());
+        self.anchored.0.truncate(particle.len());
         self.anchored
+            .0
             .resize_with(particle.len(), AtomicBool::default);
-        let anchored = &self.anchored;
+        let anchored = &self.anchored.0;
         self.rows.build(
             particle.len(),
             |u, cols, vals| {
@@ -336,7 +352,7 @@ impl PressureSystem {
     fn isolate_unanchored<const D: usize>(&mut self, p: &mut Particles<D>) -> usize {
         let nu = self.particle.len();
         // from the unknowns the assembly found anchored, in unknown order
-        let anchored = &self.anchored;
+        let anchored = &self.anchored.0;
         (0..nu)
             .into_par_iter()
             .with_min_len(4096)
