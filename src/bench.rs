@@ -42,7 +42,8 @@ fn time_loop<const D: usize>(case: &Case, threads: usize) -> Result<BenchResult,
     let started = Instant::now();
     let cpu0 = process_cpu_seconds();
     while sim.time < case.end_time - 1e-12 {
-        let dt = sim.courant_dt().min(case.end_time - sim.time);
+        // as `mps run` steps: no sliver of a step at the end (its 1/dt^2 source would kick)
+        let dt = crate::step::timestep::land_on(sim.time, sim.courant_dt(), case.end_time);
         sim.advance(dt)?;
     }
     let wall_s = started.elapsed().as_secs_f64();
