@@ -11,11 +11,12 @@ pub struct RowBuilder {
     offsets: Vec<usize>,
 }
 
+/// The rows of one contiguous range: each row's entry count and the entries.
 #[derive(Debug, Clone, Default)]
-struct Chunk {
-    count: Vec<usize>,
-    a: Vec<u32>,
-    b: Vec<f64>,
+pub struct Chunk {
+    pub count: Vec<usize>,
+    pub a: Vec<u32>,
+    pub b: Vec<f64>,
 }
 
 impl RowBuilder {
@@ -48,34 +49,58 @@ impl RowBuilder {
                     chunk.count.push(chunk.a.len() - before);
                 }
             });
-        // each chunk's first entry, then the chunks copied into place in parallel
-        self.offsets.clear();
-        self.offsets.push(0);
-        for chunk in &self.chunks[..nchunks] {
-            self.offsets
-                .push(self.offsets.last().unwrap() + chunk.a.len());
-        }
-        let total = self.offsets[nchunks];
-        start.resize(n + 1, 0);
-        a.resize(total, 0);
-        b.resize(total, 0.0);
-        start[0] = 0;
-        scatter(
+        concat(
             &self.chunks[..nchunks],
-            &self.offsets,
-            &mut start[1..],
+            &|c| c,
+            &mut self.offsets,
+            start,
             a,
             b,
         );
     }
 }
 
+/// Concatenate the chunks (`part` finds each one's rows) into `start` (offsets) and `a`, `b` (entries), copying in parallel.
+/// `offsets` is scratch.
+pub fn concat<C: Sync>(
+    chunks: &[C],
+    part: &(impl Fn(&C) -> &Chunk + Sync),
+    offsets: &mut Vec<usize>,
+    start: &mut Vec<usize>,
+    a: &mut Vec<u32>,
+    b: &mut Vec<f64>,
+) {
+    // each chunk's first entry, then the chunks copied into place
+    offsets.clear();
+    offsets.push(0);
+    let mut rows = 0;
+    for c in chunks {
+        let c = part(c);
+        offsets.push(offsets.last().unwrap() + c.a.len());
+        rows += c.count.len();
+    }
+    let total = *offsets.last().unwrap();
+    start.resize(rows + 1, 0);
+    a.resize(total, 0);
+    b.resize(total, 0.0);
+    start[0] = 0;
+    scatter(chunks, part, offsets, &mut start[1..], a, b);
+}
+
 /// Copy the chunks (their first entries at `offsets`, one more for the end) into `a` and `b`
 /// and their rows' end offsets into `ends`, splitting the work in halves.
-fn scatter(chunks: &[Chunk], offsets: &[usize], ends: &mut [usize], a: &mut [u32], b: &mut [f64]) {
+fn scatter<C: Sync>(
+    chunks: &[C],
+    part: &(impl Fn(&C) -> &Chunk + Sync),
+    offsets: &[usize],
+    ends: &mut [usize],
+    a: &mut [u32],
+    b: &mut [f64],
+) {
     if chunks.len() <= 2 {
         let (mut ends, mut a, mut b) = (ends, a, b);
         for (chunk, &first) in chunks.iter().zip(offsets) {
+            let chunk = part(chunk);
             let (e, er) = ends.split_at_mut(chunk.count.len());
             let (x, ar) = a.split_at_mut(chunk.a.len());
             let (y, br) = b.split_at_mut(chunk.b.len());
@@ -92,13 +117,13 @@ fn scatter(chunks: &[Chunk], offsets: &[usize], ends: &mut [usize], a: &mut [u32
     }
     let mid = chunks.len() / 2;
     let split = offsets[mid] - offsets[0];
-    // every chunk but the last holds CHUNK rows
-    let (e0, e1) = ends.split_at_mut(mid * CHUNK);
+    let rows: usize = chunks[..mid].iter().map(|c| part(c).count.len()).sum();
+    let (e0, e1) = ends.split_at_mut(rows);
     let (a0, a1) = a.split_at_mut(split);
     let (b0, b1) = b.split_at_mut(split);
     rayon::join(
-        || scatter(&chunks[..mid], &offsets[..=mid], e0, a0, b0),
-        || scatter(&chunks[mid..], &offsets[mid..], e1, a1, b1),
+        || scatter(&chunks[..mid], part, &offsets[..=mid], e0, a0, b0),
+        || scatter(&chunks[mid..], part, &offsets[mid..], e1, a1, b1),
     );
 }
 

@@ -2,6 +2,7 @@
 //! in the row's own fixed order, so the result does not depend on the number of threads.
 
 use crate::linsolve::CsrMatrix;
+use crate::rows::{Chunk, concat};
 use rayon::prelude::*;
 
 const NONE: u32 = u32::MAX;
@@ -52,49 +53,52 @@ impl RowAccumulator {
 #[derive(Debug, Clone, Default)]
 pub struct Piece {
     acc: RowAccumulator,
-    len: Vec<usize>,
-    col: Vec<u32>,
-    val: Vec<f64>,
+    rows: Chunk,
+}
+
+/// The buffers of [`assemble`], kept between builds.
+#[derive(Debug, Clone, Default)]
+pub struct Pieces {
+    list: Vec<Piece>,
+    offsets: Vec<usize>,
 }
 
 /// Build `out` (`n` rows, columns below `ncols`): `row(i, acc)` adds the entries of row i.
 /// The rows are split into ranges built in parallel (the split may follow the thread count:
-/// each row's entries do not depend on it); `pieces` keeps their buffers between builds.
-pub fn assemble<F>(n: usize, ncols: usize, pieces: &mut Vec<Piece>, out: &mut CsrMatrix, row: F)
+/// each row's entries do not depend on it).
+pub fn assemble<F>(n: usize, ncols: usize, pieces: &mut Pieces, out: &mut CsrMatrix, row: F)
 where
     F: Fn(usize, &mut RowAccumulator) + Sync,
 {
     let k = (n / 512).clamp(1, 4 * rayon::current_num_threads());
-    if pieces.len() < k {
-        pieces.resize_with(k, Piece::default);
+    if pieces.list.len() < k {
+        pieces.list.resize_with(k, Piece::default);
     }
     let per = n.div_ceil(k);
-    pieces[..k].par_iter_mut().enumerate().for_each(|(t, pc)| {
-        pc.acc.ensure(ncols);
-        pc.len.clear();
-        pc.col.clear();
-        pc.val.clear();
-        for i in (t * per)..((t + 1) * per).min(n) {
-            row(i, &mut pc.acc);
-            let len = pc.acc.flush(&mut pc.col, &mut pc.val);
-            pc.len.push(len);
-        }
-    });
+    pieces.list[..k]
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(t, pc)| {
+            pc.acc.ensure(ncols);
+            let rows = &mut pc.rows;
+            rows.count.clear();
+            rows.a.clear();
+            rows.b.clear();
+            for i in (t * per)..((t + 1) * per).min(n) {
+                row(i, &mut pc.acc);
+                let len = pc.acc.flush(&mut rows.a, &mut rows.b);
+                rows.count.push(len);
+            }
+        });
     out.n = n;
-    out.row_start.clear();
-    out.row_start.reserve(n + 1);
-    out.row_start.push(0);
-    out.col.clear();
-    out.val.clear();
-    let mut end = 0;
-    for pc in &pieces[..k] {
-        for &len in &pc.len {
-            end += len;
-            out.row_start.push(end);
-        }
-        out.col.extend_from_slice(&pc.col);
-        out.val.extend_from_slice(&pc.val);
-    }
+    concat(
+        &pieces.list[..k],
+        &|pc: &Piece| &pc.rows,
+        &mut pieces.offsets,
+        &mut out.row_start,
+        &mut out.col,
+        &mut out.val,
+    );
 }
 
 /// `out = a^T`, `a` having `ncols` columns (serial, O(nnz); rows of `out` ascending).
@@ -134,7 +138,7 @@ pub fn multiply(
     a: &CsrMatrix,
     b: &CsrMatrix,
     ncols: usize,
-    pieces: &mut Vec<Piece>,
+    pieces: &mut Pieces,
     out: &mut CsrMatrix,
 ) {
     assemble(a.n, ncols, pieces, out, |i, acc| {

@@ -1,7 +1,7 @@
 //! Galerkin coarse matrix A_c = R A P (R = P^T): A P, then R (A P), each coarse row built on
 //! its own in parallel, its sums in the fixed order of the rows of R and A P.
 
-use super::assemble::{Piece, multiply};
+use super::assemble::{Pieces, multiply};
 use crate::linsolve::CsrMatrix;
 
 /// `ac = r a p`, `ap` scratch; `p` has `ncoarse` columns.
@@ -10,7 +10,7 @@ pub fn galerkin(
     p: &CsrMatrix,
     r: &CsrMatrix,
     ncoarse: usize,
-    pieces: &mut Vec<Piece>,
+    pieces: &mut Pieces,
     ap: &mut CsrMatrix,
     ac: &mut CsrMatrix,
 ) {

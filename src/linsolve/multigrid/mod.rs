@@ -22,7 +22,7 @@ use super::carry::{Carry, Reuse};
 use super::cg::Preconditioner;
 use super::{CsrMatrix, SlicedMatrix, SolverError};
 use crate::method::SolverParams;
-use assemble::Piece;
+use assemble::Pieces;
 use carried::CarriedFine;
 use coarse::DenseCholesky;
 use cycle::{CoarseSolve, Level, vcycle};
@@ -93,7 +93,7 @@ pub struct SmoothedAggregation {
     seed: Vec<u32>,
     filtered: Vec<f64>,
     ap: CsrMatrix,
-    pieces: Vec<Piece>,
+    pieces: Pieces,
     /// The finest level refreshed for the current matrix, when the hierarchy is carried.
     fine: CarriedFine,
     pub carry: Carry,

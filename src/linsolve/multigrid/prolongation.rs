@@ -4,7 +4,7 @@
 //! Gershgorin. Row-parallel; the restriction is R = P^T.
 
 use super::aggregate::NONE;
-use super::assemble::{Piece, assemble, transpose};
+use super::assemble::{Pieces, assemble, transpose};
 use super::strength::is_strong;
 use crate::linsolve::CsrMatrix;
 use rayon::prelude::*;
@@ -22,7 +22,7 @@ pub fn smoothed_prolongator(
     agg: &[u32],
     ncoarse: usize,
     filtered: &mut Vec<f64>,
-    pieces: &mut Vec<Piece>,
+    pieces: &mut Pieces,
     p: &mut CsrMatrix,
     r: &mut CsrMatrix,
 ) {
