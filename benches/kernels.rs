@@ -47,8 +47,8 @@ fn kernels(c: &mut Criterion) {
             system.assemble_system(
                 &sim.ops,
                 &sim.nb,
-                &sim.w_small,
-                &sim.w_lap,
+                sim.weights.small(),
+                sim.weights.lap(),
                 &mut sim.particles,
                 &sim.method,
                 inputs,

@@ -20,6 +20,27 @@ pub struct Operators<const D: usize> {
     pub lap_c: LatticeConstants,
 }
 
+/// The kernel weights of the listed pairs (aligned with a [`NeighbourList`]'s entries) for the
+/// number-density radius and the Laplacian's; one array when the two kernels are the same.
+#[derive(Debug, Clone, Default)]
+pub struct PairWeights {
+    small: Vec<f64>,
+    lap: Vec<f64>,
+    shared: bool,
+}
+
+impl PairWeights {
+    /// The weights of the number density, gradient and divergence (Eq. 3 at re_n).
+    pub fn small(&self) -> &[f64] {
+        &self.small
+    }
+
+    /// The weights of the Laplacian (Eq. 3 at re_lap).
+    pub fn lap(&self) -> &[f64] {
+        if self.shared { &self.small } else { &self.lap }
+    }
+}
+
 impl<const D: usize> Operators<D> {
     pub fn new(kind: KernelKind, l0: f64, re_small: f64, re_lap: f64) -> Self {
         let small = Kernel::new(kind, re_small * l0);
@@ -47,23 +68,32 @@ impl<const D: usize> Operators<D> {
         2.0 * D as f64 / (self.lap_c.n0 * self.lap_c.lambda)
     }
 
-    /// Fill per-pair weights for both radii.
-    pub fn pair_weights(&self, nb: &NeighbourList, w_small: &mut Vec<f64>, w_lap: &mut Vec<f64>) {
+    /// Fill the weights of every listed pair for both radii.
+    pub fn pair_weights(&self, nb: &NeighbourList, w: &mut PairWeights) {
         use rayon::prelude::*;
-        w_small.resize(nb.r.len(), 0.0);
-        w_lap.resize(nb.r.len(), 0.0);
         let (ks, kl) = (self.small, self.lap);
-        // the default radii are equal: one evaluation serves both
-        let same = ks == kl;
-        w_small
-            .par_iter_mut()
-            .zip(w_lap.par_iter_mut())
-            .zip(nb.r.par_iter())
-            .with_min_len(4096)
-            .for_each(|((ws, wl), &r)| {
-                *ws = ks.w(r);
-                *wl = if same { *ws } else { kl.w(r) };
-            });
+        // the default radii are equal: one array serves both
+        w.shared = ks == kl;
+        w.small.resize(nb.r.len(), 0.0);
+        if w.shared {
+            w.lap = Vec::new();
+            w.small
+                .par_iter_mut()
+                .zip(nb.r.par_iter())
+                .with_min_len(4096)
+                .for_each(|(ws, &r)| *ws = ks.w(r));
+        } else {
+            w.lap.resize(nb.r.len(), 0.0);
+            w.small
+                .par_iter_mut()
+                .zip(w.lap.par_iter_mut())
+                .zip(nb.r.par_iter())
+                .with_min_len(4096)
+                .for_each(|((ws, wl), &r)| {
+                    *ws = ks.w(r);
+                    *wl = kl.w(r);
+                });
+        }
     }
 
     /// Number density n_i (Eq. 8).

@@ -10,7 +10,7 @@ use crate::guard::{Guard, diagnose};
 use crate::linsolve::SolveReport;
 use crate::method::MethodParams;
 use crate::neighbours::NeighbourList;
-use crate::operators::Operators;
+use crate::operators::{Operators, PairWeights};
 use crate::particles::{Kind, Particles};
 use crate::step::pressure::{PressureInputs, PressureSystem};
 use crate::step::reorder::Reorder;
@@ -46,8 +46,8 @@ pub struct Simulation<const D: usize> {
     pub particles: Particles<D>,
     pub bodies: Bodies<D>,
     pub nb: NeighbourList,
-    pub w_small: Vec<f64>,
-    pub w_lap: Vec<f64>,
+    /// The kernel weights of the neighbour list's pairs.
+    pub weights: PairWeights,
     pub pressure: PressureSystem,
     pub time: f64,
     pub step: usize,
@@ -125,8 +125,7 @@ impl<const D: usize> Simulation<D> {
             particles: built.particles,
             bodies,
             nb: NeighbourList::new(ops.search_radius()),
-            w_small: vec![],
-            w_lap: vec![],
+            weights: PairWeights::default(),
             pressure: PressureSystem::default(),
             time: case.start_time,
             step: 0,
@@ -150,7 +149,7 @@ impl<const D: usize> Simulation<D> {
         surface::detect(
             &sim.ops,
             &sim.nb,
-            &sim.w_small,
+            sim.weights.small(),
             &mut sim.particles,
             &sim.method.surface,
         );
@@ -160,7 +159,7 @@ impl<const D: usize> Simulation<D> {
     fn refresh_neighbours(&mut self) {
         self.nb.rebuild(&self.particles.pos);
         self.ops
-            .pair_weights(&self.nb, &mut self.w_small, &mut self.w_lap);
+            .pair_weights(&self.nb, &mut self.weights);
     }
 
     /// Put back a saved state (a checkpoint of this case): particles, neighbour list (the
@@ -198,7 +197,7 @@ impl<const D: usize> Simulation<D> {
         self.nb.j = saved.nb_j;
         self.nb.r = saved.nb_r;
         self.ops
-            .pair_weights(&self.nb, &mut self.w_small, &mut self.w_lap);
+            .pair_weights(&self.nb, &mut self.weights);
         self.time = saved.time;
         self.step = saved.step;
         self.stats = saved.stats;
@@ -258,7 +257,7 @@ impl<const D: usize> Simulation<D> {
         predict::predict(
             &self.ops,
             &self.nb,
-            &self.w_lap,
+            self.weights.lap(),
             &mut self.particles,
             self.nu,
             &self.gravity,
@@ -293,13 +292,13 @@ impl<const D: usize> Simulation<D> {
             laps.lap(&mut self.timing, Stage::Explicit);
         }
         self.ops
-            .pair_weights(&self.nb, &mut self.w_small, &mut self.w_lap);
+            .pair_weights(&self.nb, &mut self.weights);
         laps.lap(&mut self.timing, Stage::Neighbours);
         // 5. number density n* and free surface
         surface::detect(
             &self.ops,
             &self.nb,
-            &self.w_small,
+            self.weights.small(),
             &mut self.particles,
             &m.surface,
         );
@@ -308,8 +307,8 @@ impl<const D: usize> Simulation<D> {
         let isolated = self.pressure.assemble_system(
             &self.ops,
             &self.nb,
-            &self.w_small,
-            &self.w_lap,
+            self.weights.small(),
+            self.weights.lap(),
             &mut self.particles,
             m,
             PressureInputs {
@@ -350,7 +349,7 @@ impl<const D: usize> Simulation<D> {
         correct::correct(
             &self.ops,
             &self.nb,
-            &self.w_small,
+            self.weights.small(),
             &mut self.particles,
             m.gradient,
             m.gradient_reference,
@@ -362,7 +361,7 @@ impl<const D: usize> Simulation<D> {
             smoothing::smooth(
                 &self.ops,
                 &self.nb,
-                &self.w_small,
+                self.weights.small(),
                 &mut self.particles,
                 m.velocity_filter,
                 m.velocity_filter_form,
@@ -375,7 +374,7 @@ impl<const D: usize> Simulation<D> {
             shifting::shift(
                 &self.ops,
                 &self.nb,
-                &self.w_small,
+                self.weights.small(),
                 &mut self.particles,
                 &m.shifting,
                 dt,

@@ -12,7 +12,7 @@ use mps::dim::Vector;
 use mps::kernel::KernelKind;
 use mps::method::{GradientKind, GradientReference};
 use mps::neighbours::NeighbourList;
-use mps::operators::Operators;
+use mps::operators::{Operators, PairWeights};
 use mps::particles::{Kind, Particles};
 use mps::step::correct::pressure_gradient;
 
@@ -72,8 +72,9 @@ fn setup<const D: usize>(lat: &Lattice<D>, re_small: f64, re_lap: f64) -> Setup<
     let ops = Operators::<D>::new(KernelKind::Modified, L0, re_small, re_lap);
     let mut nb = NeighbourList::new(ops.search_radius());
     nb.rebuild(&lat.p.pos);
-    let (mut w_small, mut w_lap) = (vec![], vec![]);
-    ops.pair_weights(&nb, &mut w_small, &mut w_lap);
+    let mut w = PairWeights::default();
+    ops.pair_weights(&nb, &mut w);
+    let (w_small, w_lap) = (w.small().to_vec(), w.lap().to_vec());
     Setup {
         ops,
         nb,

@@ -406,8 +406,9 @@ mod tests {
         let ops = Operators::<2>::new(KernelKind::Modified, l0, 2.1, 2.1);
         let mut nb = NeighbourList::new(ops.search_radius());
         nb.rebuild(&p.pos);
-        let (mut ws, mut wl) = (vec![], vec![]);
-        ops.pair_weights(&nb, &mut ws, &mut wl);
+        let mut w = crate::operators::PairWeights::default();
+        ops.pair_weights(&nb, &mut w);
+        let (ws, wl) = (w.small(), w.lap());
         let mut sys = PressureSystem::default();
         let method = MethodParams::default();
         let inp = PressureInputs {
@@ -416,7 +417,7 @@ mod tests {
             gravity: [0.0; 2],
             fixed_blocks: &[false, true],
         };
-        sys.assemble_system(&ops, &nb, &ws, &wl, &mut p, &method, inp);
+        sys.assemble_system(&ops, &nb, ws, wl, &mut p, &method, inp);
         let i = (0..p.len())
             .find(|&i| (p.pos[i][0] - at[0]).abs() < 1e-9 && (p.pos[i][1] - at[1]).abs() < 1e-9)
             .expect("a particle there");

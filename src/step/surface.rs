@@ -75,10 +75,11 @@ mod tests {
         let mut p = corner_lattice();
         let mut nb = NeighbourList::new(ops.search_radius());
         nb.rebuild(&p.pos);
-        let (mut ws, mut wl) = (Vec::new(), Vec::new());
-        ops.pair_weights(&nb, &mut ws, &mut wl);
-        detect(&ops, &nb, &ws, &mut p, params);
-        let f = dim::norm(&ops.surface_vector(&nb, &ws, &p.pos, 0));
+        let mut w = crate::operators::PairWeights::default();
+        ops.pair_weights(&nb, &mut w);
+        let ws = w.small();
+        detect(&ops, &nb, ws, &mut p, params);
+        let f = dim::norm(&ops.surface_vector(&nb, ws, &p.pos, 0));
         (p.surface[0], p.n[0] / ops.n0(), f)
     }
 
