@@ -158,8 +158,7 @@ impl<const D: usize> Simulation<D> {
 
     fn refresh_neighbours(&mut self) {
         self.nb.rebuild(&self.particles.pos);
-        self.ops
-            .pair_weights(&self.nb, &mut self.weights);
+        self.ops.pair_weights(&self.nb, &mut self.weights);
     }
 
     /// Put back a saved state (a checkpoint of this case): particles, neighbour list (the
@@ -196,8 +195,7 @@ impl<const D: usize> Simulation<D> {
         self.nb.start = saved.nb_start;
         self.nb.j = saved.nb_j;
         self.nb.r = saved.nb_r;
-        self.ops
-            .pair_weights(&self.nb, &mut self.weights);
+        self.ops.pair_weights(&self.nb, &mut self.weights);
         self.time = saved.time;
         self.step = saved.step;
         self.stats = saved.stats;
@@ -291,8 +289,7 @@ impl<const D: usize> Simulation<D> {
             self.nb.refresh_distances(&self.particles.pos);
             laps.lap(&mut self.timing, Stage::Explicit);
         }
-        self.ops
-            .pair_weights(&self.nb, &mut self.weights);
+        self.ops.pair_weights(&self.nb, &mut self.weights);
         laps.lap(&mut self.timing, Stage::Neighbours);
         // 5. number density n* and free surface
         surface::detect(
