@@ -165,7 +165,7 @@ fn timestamp() -> String {
 /// default glibc raises it to the size of each large block freed (up to 32 MiB), after which
 /// such blocks come from the heap and their memory stays with the process when they are freed:
 /// in a 3D run of 158,000 particles that left the peak RSS 17 % above the working set
-/// (552 MB against 459 MB; the time per step did not change). The solver's buffers are reused
+/// (552,140 against 459,124 KiB; the time per step did not change). The solver's buffers are reused
 /// between steps, so the fixed threshold costs no time.
 fn fix_mmap_threshold() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
