@@ -115,21 +115,20 @@ fn fill_slices(a: &CsrMatrix, bounds: &[usize], first: usize, col: &mut [u32], v
         return;
     }
     let mut q = 0;
-    for (k, w) in bounds.windows(2).enumerate() {
-        let first = (first + k) * SLICE;
-        let last = (first + SLICE).min(a.n);
+    for (s, w) in bounds.windows(2).enumerate() {
+        let top = (first + s) * SLICE;
+        let end = (top + SLICE).min(a.n);
         let width = (w[1] - w[0]) / SLICE;
         let len = |i: usize| a.row_len(i);
-        let any = (first..last)
+        let any = (top..end)
             .find(|&i| len(i) > 0)
             .map_or(0, |i| a.col[a.row_start[i]]);
         for k in 0..width {
-            for r in 0..SLICE {
-                let i = first + r;
-                let (c, v) = if i < last && k < len(i) {
+            for i in top..top + SLICE {
+                let (c, v) = if i < end && k < len(i) {
                     let e = a.row_start[i] + k;
                     (a.col[e], a.val[e])
-                } else if i < last && len(i) > 0 {
+                } else if i < end && len(i) > 0 {
                     (a.col[a.row_start[i + 1] - 1], 0.0)
                 } else {
                     (any, 0.0)

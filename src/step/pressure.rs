@@ -42,10 +42,10 @@ pub struct PressureSystem {
     pub x: Vec<f64>,
     rows: RowBuilder,
     queue: Vec<u32>,
-    /// By unknown: a Dirichlet (surface) particle among its Laplacian neighbours, marked by
-    /// the assembly, which visits them anyway.
-    anchored: Flags,
-    reached: Vec<bool>,
+    /// By unknown: reached from a Dirichlet (surface) particle. The assembly, which visits the
+    /// neighbours anyway, marks the unknowns with one among their Laplacian neighbours; the
+    /// isolated-cluster search the rest of their groups.
+    reached: Flags,
     pub solver: Solver,
 }
 
@@ -205,11 +205,11 @@ impl PressureSystem {
         let (unknown, particle) = (&self.unknown, &self.particle);
         let m = &mut self.matrix;
         m.n = particle.len();
-        self.anchored.0.truncate(particle.len());
-        self.anchored
+        self.reached.0.truncate(particle.len());
+        self.reached
             .0
             .resize_with(particle.len(), AtomicBool::default);
-        let anchored = &self.anchored.0;
+        let reached = &self.reached.0;
         self.rows.build(
             particle.len(),
             |u, cols, vals| {
@@ -250,7 +250,7 @@ impl PressureSystem {
                     }
                 };
                 vals[slot] = diag;
-                anchored[u].store(anchor, Ordering::Relaxed);
+                reached[u].store(anchor, Ordering::Relaxed);
             },
             &mut m.row_start,
             &mut m.col,
@@ -351,17 +351,11 @@ impl PressureSystem {
     /// (the matrix would be singular there). Returns how many were marked.
     fn isolate_unanchored<const D: usize>(&mut self, p: &mut Particles<D>) -> usize {
         let nu = self.particle.len();
-        // from the unknowns the assembly found anchored, in unknown order
-        let anchored = &self.anchored.0;
-        (0..nu)
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|u| anchored[u].load(Ordering::Relaxed))
-            .collect_into_vec(&mut self.reached);
+        // from the unknowns the assembly marked, in unknown order (one thread from here on)
+        let reached = &mut self.reached.0;
         self.queue.clear();
-        let reached = &self.reached;
         self.queue
-            .extend((0..nu as u32).filter(|&u| reached[u as usize]));
+            .extend((0..nu as u32).filter(|&u| *reached[u as usize].get_mut()));
         let m = &self.matrix;
         let mut head = 0;
         while head < self.queue.len() {
@@ -369,15 +363,16 @@ impl PressureSystem {
             head += 1;
             for q in m.row_start[u]..m.row_start[u + 1] {
                 let v = m.col[q] as usize;
-                if !self.reached[v] {
-                    self.reached[v] = true;
+                let seen = reached[v].get_mut();
+                if !*seen {
+                    *seen = true;
                     self.queue.push(v as u32);
                 }
             }
         }
         let mut marked = 0;
         for u in 0..nu {
-            if !self.reached[u] {
+            if !*reached[u].get_mut() {
                 p.surface[self.particle[u] as usize] = true;
                 marked += 1;
             }
@@ -422,6 +417,49 @@ mod tests {
             .find(|&i| (p.pos[i][0] - at[0]).abs() < 1e-9 && (p.pos[i][1] - at[1]).abs() < 1e-9)
             .expect("a particle there");
         sys.rhs[sys.unknown[i] as usize]
+    }
+
+    #[test]
+    fn only_groups_without_a_surface_particle_are_set_to_the_surface() {
+        // a column 4 wide and 10 high with its top row at the surface: its deep unknowns reach
+        // the surface only through others (the search); and a 3 x 3 drop far off, no particle of
+        // it at the surface: singular, so all 9 become surface
+        let mut p = Particles::<2>::default();
+        for ix in 0..4 {
+            for iz in 0..10 {
+                p.push([ix as f64, iz as f64], Kind::Fluid, -1, [0.0; 2]);
+            }
+        }
+        for ix in 0..3 {
+            for iz in 0..3 {
+                p.push([20.0 + ix as f64, iz as f64], Kind::Fluid, -1, [0.0; 2]);
+            }
+        }
+        for i in 0..p.len() {
+            p.surface[i] = p.pos[i][1] == 9.0 && p.pos[i][0] < 10.0;
+        }
+        let ops = Operators::<2>::new(KernelKind::Modified, 1.0, 2.1, 2.1);
+        let mut nb = NeighbourList::new(ops.search_radius());
+        nb.rebuild(&p.pos);
+        let mut w = crate::operators::PairWeights::default();
+        ops.pair_weights(&nb, &mut w);
+        let mut sys = PressureSystem::default();
+        let inp = PressureInputs {
+            rho: 1000.0,
+            dt: 0.01,
+            gravity: [0.0, -9.81],
+            fixed_blocks: &[false],
+        };
+        let method = MethodParams::default();
+        let isolated = sys.assemble_system(&ops, &nb, w.small(), w.lap(), &mut p, &method, inp);
+        assert_eq!(isolated, 9);
+        for i in 0..p.len() {
+            let drop = p.pos[i][0] >= 20.0;
+            assert_eq!(p.surface[i], drop || p.pos[i][1] == 9.0, "particle {i}");
+        }
+        // the column's 36 unknowns remain (only the 8 of the two rows under the surface have a
+        // surface neighbour: without the search the other 28 would be set to the surface)
+        assert_eq!(sys.matrix.n, 36);
     }
 
     #[test]
