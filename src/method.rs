@@ -169,23 +169,22 @@ pub enum SolverKind {
     /// the particles' identities and rebuilt when the iterations grow (`amg_rebuild_growth`,
     /// `amg_max_reuse`).
     CgAmg,
-    /// The default: `cg-sa` in 2D, `cg-amg` in 3D, the faster of the two in each (BENCHMARKS.md:
-    /// in 3D the smoothed-aggregation cycle takes 4.6 times the iterations of Ruge-Stueben's).
+    /// The default: `cg-sa`, in 2D and 3D (the faster: BENCHMARKS.md, stop 22; in 3D with its
+    /// own strength threshold `sa_theta_3d`, the solve 4 times faster than `cg-amg`'s).
     Auto,
     /// Conjugate gradient preconditioned by one V-cycle of our own smoothed-aggregation
     /// hierarchy (src/linsolve/multigrid), built in parallel on the matrix every solve, with a
     /// Chebyshev smoother and a dense Cholesky solve on the coarsest level (`sa_theta`,
-    /// `sa_smoother_degree`, `sa_coarse_size`).
+    /// `sa_theta_3d`, `sa_smoother_degree`, `sa_coarse_size`).
     CgSa,
     /// Sparse Cholesky (faer): exact, for tests and small cases.
     Direct,
 }
 
 impl SolverKind {
-    /// The solver a run in `dim` dimensions uses (`auto` resolved).
-    pub fn for_dimension(self, dim: usize) -> Self {
+    /// The solver a run uses (`auto` resolved).
+    pub fn resolved(self) -> Self {
         match self {
-            SolverKind::Auto if dim == 3 => SolverKind::CgAmg,
             SolverKind::Auto => SolverKind::CgSa,
             k => k,
         }
@@ -218,8 +217,14 @@ pub struct SolverParams {
     pub amg_max_reuse: usize,
     /// `cg-amg`: how the hierarchy coarsens.
     pub amg_coarsening: AmgCoarsening,
-    /// `cg-sa`: a_ij is a strong connection if |a_ij| >= sa_theta sqrt(a_ii a_jj).
+    /// `cg-sa` in 2D: a_ij is a strong connection if |a_ij| >= sa_theta sqrt(a_ii a_jj). On a
+    /// lattice with the radius 2.1 l0 the nearest neighbours sit at 0.17 and the diagonal ones
+    /// at 0.074 of that bound.
     pub sa_theta: f64,
+    /// `cg-sa` in 3D, the same test: on the lattice the face neighbours sit at 0.076, the edge
+    /// ones at 0.034, the corner ones at 0.015 (a threshold at 0.08, the 2D one, leaves the
+    /// interior almost without strong connections: 55 iterations a solve against 11).
+    pub sa_theta_3d: f64,
     /// `cg-sa`: degree of the Chebyshev smoother (products with the matrix per smoothing).
     pub sa_smoother_degree: usize,
     /// `cg-sa`: coarsen until a level has at most this many unknowns; it is solved exactly
@@ -260,6 +265,7 @@ impl Default for SolverParams {
             amg_max_reuse: 1,
             amg_coarsening: AmgCoarsening::RugeStueben,
             sa_theta: 0.08,
+            sa_theta_3d: 0.025,
             sa_smoother_degree: 1,
             sa_coarse_size: 500,
             sa_max_reuse: 10,

@@ -1,7 +1,7 @@
 //! Results are identical to the last bit for 1 and 2 threads (issue 6): every reduction runs in
-//! a fixed order, with the default solvers (`auto`: in 2D `cg-sa`, CG preconditioned by our own
-//! parallel smoothed-aggregation multigrid, also with three levels; in 3D `cg-amg`, the
-//! `algebra_linear` hierarchy), with `cg-amg` in 2D and `cg-sa` in 3D, and the particle reordering.
+//! a fixed order, with the default solver (`auto`: `cg-sa`, CG preconditioned by our own
+//! parallel smoothed-aggregation multigrid, in 2D also with three levels), with `cg-amg` (the
+//! `algebra_linear` hierarchy) in 2D and 3D, and the particle reordering.
 //! With `sa_max_reuse` above 1 the `cg-sa` hierarchy is carried over steps: when it is rebuilt
 //! depends only on iteration counts, so on no thread count.
 
@@ -62,15 +62,25 @@ fn dam_break_2d_is_bit_identical_on_1_and_2_threads() {
 fn dam_break_3d_is_bit_identical_on_1_and_2_threads() {
     let a = 0.146;
     let l0 = a / 12.0;
+    // `auto`: cg-sa with the 3D threshold
     check::<3>(&presets::dam_break_dim(3, a, l0, 6.0 * l0), 30);
+}
+
+#[test]
+fn dam_break_3d_with_ruge_stueben_is_bit_identical_on_1_and_2_threads() {
+    let a = 0.146;
+    let l0 = a / 12.0;
+    let mut case = presets::dam_break_dim(3, a, l0, 6.0 * l0);
+    case.method.solver.kind = SolverKind::CgAmg;
+    check::<3>(&case, 30);
 }
 
 #[test]
 fn dam_break_2d_with_three_sa_levels_is_bit_identical_on_1_and_2_threads() {
     let a = 0.146;
     let mut case = presets::dam_break(a, a / 40.0);
-    // `auto`: cg-sa in 2D
-    assert_eq!(case.method.solver.kind.for_dimension(2), SolverKind::CgSa);
+    // `auto`: cg-sa
+    assert_eq!(case.method.solver.kind.resolved(), SolverKind::CgSa);
     // a coarsest level small enough that the 2D case has three levels
     case.method.solver.sa_coarse_size = 100;
     check::<2>(&case, 60);
@@ -89,13 +99,4 @@ fn dam_break_2d_with_cg_amg_is_bit_identical_on_1_and_2_threads() {
     let mut case = presets::dam_break(a, a / 40.0);
     case.method.solver.kind = SolverKind::CgAmg;
     check::<2>(&case, 60);
-}
-
-#[test]
-fn dam_break_3d_with_cg_sa_is_bit_identical_on_1_and_2_threads() {
-    let a = 0.146;
-    let l0 = a / 12.0;
-    let mut case = presets::dam_break_dim(3, a, l0, 6.0 * l0);
-    case.method.solver.kind = SolverKind::CgSa;
-    check::<3>(&case, 30);
 }

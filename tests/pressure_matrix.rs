@@ -287,3 +287,58 @@ fn smoothed_aggregation_cycle_is_symmetric_and_cg_sa_matches_cholesky() {
         );
     }
 }
+
+/// CG iterations from a zero start to the tolerance of `params` with a fresh `Solver`.
+fn iterations(params: &SolverParams, a: &CsrMatrix, b: &[f64]) -> usize {
+    let mut x = vec![0.0; a.n];
+    let rep = Solver::default()
+        .solve(params, a, b, &mut x, &[])
+        .expect("CG converges");
+    assert!(residual(a, b, &x) <= 1.01 * params.tolerance);
+    rep.iterations
+}
+
+/// In 3D the simulation's `cg-sa` (`auto`, with the 3D strength threshold `sa_theta_3d`)
+/// converges on the real matrix of a 3D dam break within twice the iterations of Ruge-Stueben
+/// (`cg-amg`; 12 against 7 here, each of its cycles far cheaper) and below 20 at 1e-8. (With the 2D
+/// threshold 0.08 the 3D interior has hardly a strong connection: the face neighbours sit at
+/// 0.076 of sqrt(a_ii a_jj) on the lattice, and the solve took 55 iterations against 11 on the
+/// 3D plate case, stop 22.)
+#[test]
+fn three_d_smoothed_aggregation_converges_like_ruge_stueben() {
+    let a = 0.146;
+    let l0 = a / 16.0;
+    let case = mps::case::presets::dam_break_dim(3, a, l0, 10.0 * l0);
+    let mut sim = Simulation::<3>::new(&case);
+    for _ in 0..3 {
+        let dt = sim.courant_dt();
+        sim.advance(dt).expect("the dam break advances");
+    }
+    let params = sim.method.solver;
+    assert_eq!(params.kind, SolverKind::CgSa);
+    assert_eq!(params.sa_theta, SolverParams::default().sa_theta_3d);
+    let (m, b) = (&sim.pressure.matrix, &sim.pressure.rhs);
+    assert!(m.n > 4000, "{} unknowns", m.n);
+    let sa = iterations(&params, m, b);
+    let rs = iterations(
+        &SolverParams {
+            kind: SolverKind::CgAmg,
+            ..params
+        },
+        m,
+        b,
+    );
+    let flat = iterations(
+        &SolverParams {
+            sa_theta: SolverParams::default().sa_theta,
+            ..params
+        },
+        m,
+        b,
+    );
+    eprintln!(
+        "3D, {} unknowns: cg-sa {sa} iterations (with the 2D threshold {flat}), cg-amg {rs}",
+        m.n
+    );
+    assert!(sa < 20 && sa <= 2 * rs, "cg-sa {sa} against cg-amg {rs}");
+}

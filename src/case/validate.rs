@@ -336,11 +336,13 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
     if m.solver.max_iterations == 0 {
         return fail("method.solver.max_iterations", "expected at least 1".into());
     }
-    if !(m.solver.sa_theta >= 0.0 && m.solver.sa_theta < 1.0) {
-        return fail(
-            "method.solver.sa_theta",
-            "expected a value in [0, 1)".into(),
-        );
+    for (key, theta) in [
+        ("method.solver.sa_theta", m.solver.sa_theta),
+        ("method.solver.sa_theta_3d", m.solver.sa_theta_3d),
+    ] {
+        if !(0.0..1.0).contains(&theta) {
+            return fail(key, "expected a value in [0, 1)".into());
+        }
     }
     if !(1..=8).contains(&m.solver.sa_smoother_degree) {
         return fail("method.solver.sa_smoother_degree", "expected 1 to 8".into());
