@@ -28,7 +28,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ),
     (
         "solitary-plate-3d",
-        "case 5: the case-4 plate, 0.1 m wide and centred, in a 0.2 m wide tank with side walls; forces and the wetted top (3D, l0 = 8 mm; paper 2 mm)",
+        "case 5: the case-4 plate, 0.1 m wide and centred, in a 0.2 m wide tank with side walls; forces and the wetted top (3D, l0 = 6 mm; paper 2 mm)",
     ),
     (
         "solitary-plate-2d-near",
@@ -36,19 +36,18 @@ pub const PRESETS: &[(&str, &str)] = &[
     ),
     (
         "solitary-plate-3d-near",
-        "case 5 started near the plate: the wave placed as a third-order solitary wave where the piston's is at 1.30 s, tank shortened to 1.8 m, to 2.4 s (3D, l0 = 8 mm; about 30 min on one core)",
+        "case 5 started near the plate: the wave placed as a third-order solitary wave where the piston's is at 1.30 s, tank shortened to 1.8 m, to 2.4 s (3D, l0 = 8 mm)",
     ),
 ];
 
 /// Default spacing of the `-near` variants of cases 4-5.
 pub const PLATE_NEAR_L0: f64 = 0.008;
 
-/// Default spacing of `solitary-plate-3d` (case 5): the coarsest whose lattice keeps the
-/// plate's clearance and top within 2 mm of the physical ones (underside 24 mm, top 40 mm above
-/// the water as built); about 75 min on one idle core here (README, "Case 5"). At 1 cm the
-/// underside is 3 cm above water 0.11 m deep and the wave barely touches it. The paper's 2 mm
-/// needs ~7 million particles.
-pub const PLATE_3D_L0: f64 = 0.008;
+/// Default spacing of `solitary-plate-3d` (case 5): the finest that runs here in about an
+/// hour (issue 5): 433,140 particles, underside 24 mm and top 36 mm above the water as built
+/// 0.114 m deep (README, "Case 5"; 8 mm took 14 min on 2 threads at stop 22, 5 mm would take
+/// about twice the hour). The paper's 2 mm needs ~7 million particles.
+pub const PLATE_3D_L0: f64 = 0.006;
 
 /// A preset by name, at its own spacing.
 pub fn preset(name: &str) -> Option<Case> {
@@ -272,6 +271,7 @@ pub const PLATE_PAPER_TIMES: [f64; 5] = [1.575, 1.75, 1.8, 2.0, 2.35];
 /// |---|---|---|---|---|---|
 /// | 0.002 | 0.114 | 0.140 | 0.026 (13 l0) | 0.012 (6 l0) | 1.100 - 1.406 |
 /// | 0.004 | 0.116 | 0.140 | 0.024 (6 l0) | 0.012 (3 l0) | 1.100 - 1.404 |
+/// | 0.006 | 0.114 | 0.138 | 0.024 (4 l0) | 0.012 (2 l0) | 1.098 - 1.404 |
 /// | 0.008 | 0.112 | 0.136 | 0.024 (3 l0) | 0.016 (2 l0) | 1.104 - 1.408 |
 ///
 /// At l0 coarser than 8.5 mm the thickness would round to a single layer; the plate is then given
@@ -307,7 +307,7 @@ pub fn solitary_plate(dim: u8, l0: f64) -> Case {
     c.output.snapshot_times = PLATE_PAPER_TIMES.to_vec();
     if dim == 3 {
         // two steps of 1.5 ms at the Courant limit at l0 = 8 mm (a 2 ms interval cuts them to
-        // 1 ms); the particles every 0.03 s, on the probe samples
+        // 1 ms), three of 1 ms at 6 mm; the particles every 0.03 s, on the probe samples
         c.output.probe_interval = 0.003;
         c.output.interval = 0.03;
     }
@@ -417,6 +417,7 @@ mod tests {
         for (l0, d, z0, z1, x1, x0) in [
             (0.002, 0.114, 0.140, 0.152, 1.406, 1.1),
             (0.004, 0.116, 0.140, 0.152, 1.404, 1.1),
+            (0.006, 0.114, 0.138, 0.150, 1.404, 1.098),
             (0.008, 0.112, 0.136, 0.152, 1.408, 1.104),
         ] {
             let c = solitary_plate(2, l0);
