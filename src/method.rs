@@ -181,16 +181,6 @@ pub enum SolverKind {
     Direct,
 }
 
-impl SolverKind {
-    /// The solver a run uses (`auto` resolved).
-    pub fn resolved(self) -> Self {
-        match self {
-            SolverKind::Auto => SolverKind::CgSa,
-            k => k,
-        }
-    }
-}
-
 /// Coarsening of the multigrid hierarchy (`cg-amg`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -238,6 +228,19 @@ pub struct SolverParams {
 }
 
 impl SolverParams {
+    /// The settings a run in `dim` dimensions solves with: `auto` resolved (to `cg-sa`), and
+    /// `sa_theta` the strength threshold of that dimension (`sa_theta_3d` in 3D).
+    pub fn for_dimension(&self, dim: usize) -> Self {
+        let mut p = *self;
+        if p.kind == SolverKind::Auto {
+            p.kind = SolverKind::CgSa;
+        }
+        if dim == 3 {
+            p.sa_theta = p.sa_theta_3d;
+        }
+        p
+    }
+
     /// When `cg-amg` rebuilds its hierarchy.
     pub fn amg_reuse(&self) -> Reuse {
         Reuse {

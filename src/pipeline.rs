@@ -104,11 +104,7 @@ impl<const D: usize> Simulation<D> {
         let bodies = Bodies::new(&built.particles, &built.bodies, motions);
         let guard = Guard::new(case, &built.particles, &bodies);
         let mut method = case.method.clone();
-        method.solver.kind = method.solver.kind.resolved();
-        // from here on `sa_theta` is the threshold of this dimension
-        if D == 3 {
-            method.solver.sa_theta = method.solver.sa_theta_3d;
-        }
+        method.solver = method.solver.for_dimension(D);
         let re_lap = if D == 2 {
             method.re_laplacian_2d
         } else {

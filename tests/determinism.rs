@@ -80,7 +80,7 @@ fn dam_break_2d_with_three_sa_levels_is_bit_identical_on_1_and_2_threads() {
     let a = 0.146;
     let mut case = presets::dam_break(a, a / 40.0);
     // `auto`: cg-sa
-    assert_eq!(case.method.solver.kind.resolved(), SolverKind::CgSa);
+    assert_eq!(case.method.solver.for_dimension(2).kind, SolverKind::CgSa);
     // a coarsest level small enough that the 2D case has three levels
     case.method.solver.sa_coarse_size = 100;
     check::<2>(&case, 60);
