@@ -44,15 +44,7 @@ fn kernels(c: &mut Criterion) {
     let mut system = sim.pressure.clone();
     g.bench_function("assembly", |b| {
         b.iter(|| {
-            system.assemble_system(
-                &sim.ops,
-                &sim.nb,
-                sim.weights.small(),
-                sim.weights.lap(),
-                &mut sim.particles,
-                &sim.method,
-                inputs,
-            )
+            system.assemble_system(&sim.ops, &sim.nb, &mut sim.particles, &sim.method, inputs)
         })
     });
 

@@ -1,7 +1,7 @@
 //! Particle interaction models (Eq. 4-8) and the surface vector (Eq. 10) on a neighbour list.
 //!
-//! Every operator sums over the neighbours listed for particle i; `w` holds one weight per listed
-//! pair for the operator's radius (zero beyond it).
+//! Every operator sums over the neighbours listed for particle i, the weight of each pair computed
+//! from its listed distance with the operator's kernel (zero beyond its radius).
 
 use crate::dim::{self, Matrix, Vector};
 use crate::kernel::{Kernel, KernelKind, LatticeConstants, lattice_constants};
@@ -18,27 +18,6 @@ pub struct Operators<const D: usize> {
     pub lap: Kernel,
     pub small_c: LatticeConstants,
     pub lap_c: LatticeConstants,
-}
-
-/// The kernel weights of the listed pairs (aligned with a [`NeighbourList`]'s entries) for the
-/// number-density radius and the Laplacian's; one array when the two kernels are the same.
-#[derive(Debug, Clone, Default)]
-pub struct PairWeights {
-    small: Vec<f64>,
-    lap: Vec<f64>,
-    shared: bool,
-}
-
-impl PairWeights {
-    /// The weights of the number density, gradient and divergence (Eq. 3 at re_n).
-    pub fn small(&self) -> &[f64] {
-        &self.small
-    }
-
-    /// The weights of the Laplacian (Eq. 3 at re_lap).
-    pub fn lap(&self) -> &[f64] {
-        if self.shared { &self.small } else { &self.lap }
-    }
 }
 
 impl<const D: usize> Operators<D> {
@@ -68,38 +47,10 @@ impl<const D: usize> Operators<D> {
         2.0 * D as f64 / (self.lap_c.n0 * self.lap_c.lambda)
     }
 
-    /// Fill the weights of every listed pair for both radii.
-    pub fn pair_weights(&self, nb: &NeighbourList, w: &mut PairWeights) {
-        use rayon::prelude::*;
-        let (ks, kl) = (self.small, self.lap);
-        // the default radii are equal: one array serves both
-        w.shared = ks == kl;
-        w.small.resize(nb.r.len(), 0.0);
-        if w.shared {
-            w.lap = Vec::new();
-            w.small
-                .par_iter_mut()
-                .zip(nb.r.par_iter())
-                .with_min_len(4096)
-                .for_each(|(ws, &r)| *ws = ks.w(r));
-        } else {
-            w.lap.resize(nb.r.len(), 0.0);
-            w.small
-                .par_iter_mut()
-                .zip(w.lap.par_iter_mut())
-                .zip(nb.r.par_iter())
-                .with_min_len(4096)
-                .for_each(|((ws, wl), &r)| {
-                    *ws = ks.w(r);
-                    *wl = kl.w(r);
-                });
-        }
-    }
-
     /// Number density n_i (Eq. 8).
     #[inline]
-    pub fn number_density(&self, nb: &NeighbourList, w_small: &[f64], i: usize) -> f64 {
-        w_small[nb.range(i)].iter().sum()
+    pub fn number_density(&self, nb: &NeighbourList, i: usize) -> f64 {
+        nb.range(i).map(|p| self.small.w(nb.r[p])).sum()
     }
 
     /// Divergence of a vector field (Eq. 5).
@@ -107,12 +58,11 @@ impl<const D: usize> Operators<D> {
     pub fn divergence(
         &self,
         nb: &NeighbourList,
-        w_small: &[f64],
         pos: &[Vector<D>],
         v: &[Vector<D>],
         i: usize,
     ) -> f64 {
-        self.divergence_over(nb, w_small, pos, v, i, |_| true)
+        self.divergence_over(nb, pos, v, i, |_| true)
     }
 
     /// Divergence (Eq. 5) summed over the neighbours j for which `include(j)` holds.
@@ -120,7 +70,6 @@ impl<const D: usize> Operators<D> {
     pub fn divergence_over(
         &self,
         nb: &NeighbourList,
-        w_small: &[f64],
         pos: &[Vector<D>],
         v: &[Vector<D>],
         i: usize,
@@ -128,7 +77,7 @@ impl<const D: usize> Operators<D> {
     ) -> f64 {
         let mut s = 0.0;
         for p in nb.range(i) {
-            let w = w_small[p];
+            let w = self.small.w(nb.r[p]);
             let j = nb.j[p] as usize;
             if w == 0.0 || !include(j) {
                 continue;
@@ -143,16 +92,10 @@ impl<const D: usize> Operators<D> {
 
     /// Laplacian of a vector field (Eq. 6).
     #[inline]
-    pub fn laplacian_vector(
-        &self,
-        nb: &NeighbourList,
-        w_lap: &[f64],
-        v: &[Vector<D>],
-        i: usize,
-    ) -> Vector<D> {
+    pub fn laplacian_vector(&self, nb: &NeighbourList, v: &[Vector<D>], i: usize) -> Vector<D> {
         let mut s = [0.0; D];
         for p in nb.range(i) {
-            let w = w_lap[p];
+            let w = self.lap.w(nb.r[p]);
             if w == 0.0 {
                 continue;
             }
@@ -164,27 +107,21 @@ impl<const D: usize> Operators<D> {
 
     /// Laplacian of a scalar field (Eq. 6).
     #[inline]
-    pub fn laplacian_scalar(&self, nb: &NeighbourList, w_lap: &[f64], f: &[f64], i: usize) -> f64 {
+    pub fn laplacian_scalar(&self, nb: &NeighbourList, f: &[f64], i: usize) -> f64 {
         let mut s = 0.0;
         for p in nb.range(i) {
             let j = nb.j[p] as usize;
-            s += w_lap[p] * (f[j] - f[i]);
+            s += self.lap.w(nb.r[p]) * (f[j] - f[i]);
         }
         s * self.lap_coefficient()
     }
 
     /// Surface vector F_i (Eq. 10).
     #[inline]
-    pub fn surface_vector(
-        &self,
-        nb: &NeighbourList,
-        w_small: &[f64],
-        pos: &[Vector<D>],
-        i: usize,
-    ) -> Vector<D> {
+    pub fn surface_vector(&self, nb: &NeighbourList, pos: &[Vector<D>], i: usize) -> Vector<D> {
         let mut f = [0.0; D];
         for p in nb.range(i) {
-            let w = w_small[p];
+            let w = self.small.w(nb.r[p]);
             if w == 0.0 {
                 continue;
             }
@@ -201,7 +138,6 @@ impl<const D: usize> Operators<D> {
     pub fn velocity_gradient(
         &self,
         nb: &NeighbourList,
-        w_small: &[f64],
         kind: &[Kind],
         pos: &[Vector<D>],
         vel: &[Vector<D>],
@@ -211,7 +147,7 @@ impl<const D: usize> Operators<D> {
         let mut mat = [[0.0; D]; D];
         for q in nb.range(i) {
             let j = nb.j[q] as usize;
-            let w = w_small[q];
+            let w = self.small.w(nb.r[q]);
             if w == 0.0 || kind[j] != Kind::Fluid {
                 continue;
             }
@@ -245,7 +181,6 @@ impl<const D: usize> Operators<D> {
     pub fn velocity_gradients(
         &self,
         nb: &NeighbourList,
-        w_small: &[f64],
         kind: &[Kind],
         pos: &[Vector<D>],
         vel: &[Vector<D>],
@@ -258,7 +193,7 @@ impl<const D: usize> Operators<D> {
             .with_min_len(256)
             .for_each(|(i, g)| {
                 *g = if kind[i] == Kind::Fluid {
-                    self.velocity_gradient(nb, w_small, kind, pos, vel, i)
+                    self.velocity_gradient(nb, kind, pos, vel, i)
                 } else {
                     [[0.0; D]; D]
                 };

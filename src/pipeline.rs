@@ -10,7 +10,7 @@ use crate::guard::{Guard, diagnose};
 use crate::linsolve::SolveReport;
 use crate::method::MethodParams;
 use crate::neighbours::NeighbourList;
-use crate::operators::{Operators, PairWeights};
+use crate::operators::Operators;
 use crate::particles::{Kind, Particles};
 use crate::step::pressure::{PressureInputs, PressureSystem};
 use crate::step::reorder::Reorder;
@@ -46,8 +46,6 @@ pub struct Simulation<const D: usize> {
     pub particles: Particles<D>,
     pub bodies: Bodies<D>,
     pub nb: NeighbourList,
-    /// The kernel weights of the neighbour list's pairs.
-    pub weights: PairWeights,
     pub pressure: PressureSystem,
     pub time: f64,
     pub step: usize,
@@ -125,7 +123,6 @@ impl<const D: usize> Simulation<D> {
             particles: built.particles,
             bodies,
             nb: NeighbourList::new(ops.search_radius()),
-            weights: PairWeights::default(),
             pressure: PressureSystem::default(),
             time: case.start_time,
             step: 0,
@@ -146,23 +143,16 @@ impl<const D: usize> Simulation<D> {
             buf_b: vec![],
         };
         sim.refresh_neighbours();
-        surface::detect(
-            &sim.ops,
-            &sim.nb,
-            sim.weights.small(),
-            &mut sim.particles,
-            &sim.method.surface,
-        );
+        surface::detect(&sim.ops, &sim.nb, &mut sim.particles, &sim.method.surface);
         Ok(sim)
     }
 
     fn refresh_neighbours(&mut self) {
         self.nb.rebuild(&self.particles.pos);
-        self.ops.pair_weights(&self.nb, &mut self.weights);
     }
 
-    /// Put back a saved state (a checkpoint of this case): particles, neighbour list (the
-    /// pair weights are recomputed from its distances, bit for bit), clock and totals.
+    /// Put back a saved state (a checkpoint of this case): particles, neighbour list, clock and
+    /// totals.
     pub fn restore(&mut self, saved: SavedSim<D>) -> Result<(), String> {
         let (built, p) = (&self.particles, &saved.particles);
         if p.len() != built.len() || p.kind != built.kind || p.body != built.body {
@@ -195,7 +185,6 @@ impl<const D: usize> Simulation<D> {
         self.nb.start = saved.nb_start;
         self.nb.j = saved.nb_j;
         self.nb.r = saved.nb_r;
-        self.ops.pair_weights(&self.nb, &mut self.weights);
         self.time = saved.time;
         self.step = saved.step;
         self.stats = saved.stats;
@@ -255,7 +244,6 @@ impl<const D: usize> Simulation<D> {
         predict::predict(
             &self.ops,
             &self.nb,
-            self.weights.lap(),
             &mut self.particles,
             self.nu,
             &self.gravity,
@@ -289,23 +277,14 @@ impl<const D: usize> Simulation<D> {
             self.nb.refresh_distances(&self.particles.pos);
             laps.lap(&mut self.timing, Stage::Explicit);
         }
-        self.ops.pair_weights(&self.nb, &mut self.weights);
         laps.lap(&mut self.timing, Stage::Neighbours);
         // 5. number density n* and free surface
-        surface::detect(
-            &self.ops,
-            &self.nb,
-            self.weights.small(),
-            &mut self.particles,
-            &m.surface,
-        );
+        surface::detect(&self.ops, &self.nb, &mut self.particles, &m.surface);
         laps.lap(&mut self.timing, Stage::FreeSurface);
         // 6-7. pressure equation, negative-pressure clamp
         let isolated = self.pressure.assemble_system(
             &self.ops,
             &self.nb,
-            self.weights.small(),
-            self.weights.lap(),
             &mut self.particles,
             m,
             PressureInputs {
@@ -346,7 +325,6 @@ impl<const D: usize> Simulation<D> {
         correct::correct(
             &self.ops,
             &self.nb,
-            self.weights.small(),
             &mut self.particles,
             m.gradient,
             m.gradient_reference,
@@ -358,7 +336,6 @@ impl<const D: usize> Simulation<D> {
             smoothing::smooth(
                 &self.ops,
                 &self.nb,
-                self.weights.small(),
                 &mut self.particles,
                 m.velocity_filter,
                 m.velocity_filter_form,
@@ -371,7 +348,6 @@ impl<const D: usize> Simulation<D> {
             shifting::shift(
                 &self.ops,
                 &self.nb,
-                self.weights.small(),
                 &mut self.particles,
                 &m.shifting,
                 dt,

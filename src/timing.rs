@@ -5,7 +5,7 @@ use std::time::Instant;
 /// The stages of one time step (method.md section 5) and the run's output.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stage {
-    /// Cell lists, neighbour pairs and their kernel weights.
+    /// Cell lists and neighbour pairs.
     Neighbours,
     /// Viscosity and gravity, prescribed motions, collisions.
     Explicit,

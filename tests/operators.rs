@@ -12,7 +12,7 @@ use mps::dim::Vector;
 use mps::kernel::KernelKind;
 use mps::method::{GradientKind, GradientReference};
 use mps::neighbours::NeighbourList;
-use mps::operators::{Operators, PairWeights};
+use mps::operators::Operators;
 use mps::particles::{Kind, Particles};
 use mps::step::correct::pressure_gradient;
 
@@ -64,23 +64,13 @@ fn lattice<const D: usize>(side: usize, jitter: f64) -> Lattice<D> {
 struct Setup<const D: usize> {
     ops: Operators<D>,
     nb: NeighbourList,
-    w_small: Vec<f64>,
-    w_lap: Vec<f64>,
 }
 
 fn setup<const D: usize>(lat: &Lattice<D>, re_small: f64, re_lap: f64) -> Setup<D> {
     let ops = Operators::<D>::new(KernelKind::Modified, L0, re_small, re_lap);
     let mut nb = NeighbourList::new(ops.search_radius());
     nb.rebuild(&lat.p.pos);
-    let mut w = PairWeights::default();
-    ops.pair_weights(&nb, &mut w);
-    let (w_small, w_lap) = (w.small().to_vec(), w.lap().to_vec());
-    Setup {
-        ops,
-        nb,
-        w_small,
-        w_lap,
-    }
+    Setup { ops, nb }
 }
 
 /// Particles farther than the search radius (in whole cells, rounded up) from the border.
@@ -119,7 +109,7 @@ fn check_gradient<const D: usize>(
     for &(kind, reference) in kinds {
         let mut worst: f64 = 0.0;
         for &i in &interior(&lat, s.ops.search_radius() / L0) {
-            let g = pressure_gradient(&s.ops, &s.nb, &s.w_small, &lat.p, kind, reference, i);
+            let g = pressure_gradient(&s.ops, &s.nb, &lat.p, kind, reference, i);
             let e = rel_err(&g, &a);
             assert!(
                 e < REL_TOL,
@@ -172,7 +162,7 @@ fn check_laplacian<const D: usize>(side: usize, re_lap: f64) {
     let exact = 2.0 * D as f64;
     let mut worst: f64 = 0.0;
     for &i in &interior(&lat, s.ops.search_radius() / L0) {
-        let lap = s.ops.laplacian_scalar(&s.nb, &s.w_lap, &f, i);
+        let lap = s.ops.laplacian_scalar(&s.nb, &f, i);
         let e = (lap - exact).abs() / exact;
         assert!(
             e < REL_TOL,
@@ -215,7 +205,7 @@ fn vector_laplacian_of_quadratic_field_2d() {
         .collect();
     let exact = [4.0, 12.0];
     for &i in &interior(&lat, s.ops.search_radius() / L0) {
-        let lap = s.ops.laplacian_vector(&s.nb, &s.w_lap, &v, i);
+        let lap = s.ops.laplacian_vector(&s.nb, &v, i);
         let e = rel_err(&lap, &exact);
         assert!(
             e < REL_TOL,
@@ -240,7 +230,7 @@ fn check_divergence<const D: usize>(side: usize, re_lap: f64) {
     assert!(exact.abs() > 0.1);
     let mut worst: f64 = 0.0;
     for &i in &interior(&lat, s.ops.search_radius() / L0) {
-        let div = s.ops.divergence(&s.nb, &s.w_small, &lat.p.pos, &v, i);
+        let div = s.ops.divergence(&s.nb, &lat.p.pos, &v, i);
         let e = (div - exact).abs() / exact.abs();
         assert!(
             e < REL_TOL,
@@ -273,14 +263,14 @@ fn interior_number_density_equals_n0() {
     let lat = lattice::<2>(30, 0.0);
     let s = setup(&lat, 2.1, 4.0);
     for &i in &interior(&lat, s.ops.search_radius() / L0) {
-        let n = s.ops.number_density(&s.nb, &s.w_small, i);
+        let n = s.ops.number_density(&s.nb, i);
         assert!(
             (n - s.ops.n0()).abs() <= 1e-12 * s.ops.n0(),
             "particle {i}: n = {n}, n0 = {}",
             s.ops.n0()
         );
-        // the Laplacian's own density: the sum of w_lap is lap_c.n0
-        let nl: f64 = s.w_lap[s.nb.range(i)].iter().sum();
+        // the Laplacian's own density: the sum of its weights is lap_c.n0
+        let nl: f64 = s.nb.range(i).map(|q| s.ops.lap.w(s.nb.r[q])).sum();
         assert!((nl - s.ops.lap_c.n0).abs() <= 1e-12 * nl);
     }
 }
@@ -303,14 +293,8 @@ fn check_velocity_gradient<const D: usize>(side: usize) {
     let (lat, a) = linear_velocity::<D>(side);
     let s = setup(&lat, 2.1, 2.1);
     let mut g = vec![];
-    s.ops.velocity_gradients(
-        &s.nb,
-        &s.w_small,
-        &lat.p.kind,
-        &lat.p.pos,
-        &lat.p.vel,
-        &mut g,
-    );
+    s.ops
+        .velocity_gradients(&s.nb, &lat.p.kind, &lat.p.pos, &lat.p.vel, &mut g);
     let scale = a.iter().flatten().map(|v| v.abs()).fold(0.0, f64::max);
     for (i, gi) in g.iter().enumerate() {
         for r in 0..D {
@@ -347,9 +331,7 @@ fn check_filter<const D: usize>(side: usize) {
         };
         let m0 = momentum(&before);
         let (mut grad, mut buf) = (vec![], vec![]);
-        smooth(
-            &s.ops, &s.nb, &s.w_small, &mut lat.p, 0.05, form, &mut grad, &mut buf,
-        );
+        smooth(&s.ops, &s.nb, &mut lat.p, 0.05, form, &mut grad, &mut buf);
         let change = before
             .iter()
             .zip(&lat.p.vel)
@@ -398,7 +380,7 @@ fn shifting_with_velocity_correction_carries_a_linear_field() {
             let before = lat.p.pos.clone();
             let (mut grad, mut buf) = (vec![], vec![]);
             shift(
-                &s.ops, &s.nb, &s.w_small, &mut lat.p, &params, 1e-3, &mut grad, &mut buf,
+                &s.ops, &s.nb, &mut lat.p, &params, 1e-3, &mut grad, &mut buf,
             );
             let (mut moved, mut worst) = (0.0f64, 0.0f64);
             for ((x, v), x_old) in lat.p.pos.iter().zip(&lat.p.vel).zip(&before) {
@@ -452,7 +434,7 @@ fn shifting_next_to_the_surface_follows_the_tangential_band() {
         let before = lat.p.pos.clone();
         let (mut grad, mut buf) = (vec![], vec![]);
         shift(
-            &s.ops, &s.nb, &s.w_small, &mut lat.p, &params, 1e-3, &mut grad, &mut buf,
+            &s.ops, &s.nb, &mut lat.p, &params, 1e-3, &mut grad, &mut buf,
         );
         let moved = |row: usize| {
             let i = (0..lat.p.len())

@@ -13,7 +13,6 @@ use rayon::prelude::*;
 pub fn pressure_gradient<const D: usize>(
     ops: &Operators<D>,
     nb: &NeighbourList,
-    w_small: &[f64],
     p: &Particles<D>,
     kind: GradientKind,
     reference: GradientReference,
@@ -26,7 +25,7 @@ pub fn pressure_gradient<const D: usize>(
             let mut m = pi;
             for q in nb.range(i) {
                 let j = nb.j[q] as usize;
-                if w_small[q] > 0.0 && p.carrier[j] {
+                if ops.small.w(nb.r[q]) > 0.0 && p.carrier[j] {
                     m = m.min(p.pressure[j]);
                 }
             }
@@ -37,7 +36,7 @@ pub fn pressure_gradient<const D: usize>(
     let mut g = [0.0; D];
     let mut mat = [[0.0; D]; D];
     for q in nb.range(i) {
-        let w = w_small[q];
+        let w = ops.small.w(nb.r[q]);
         let j = nb.j[q] as usize;
         if w == 0.0 || !p.carrier[j] {
             continue;
@@ -75,7 +74,6 @@ pub fn pressure_gradient<const D: usize>(
 pub fn correct<const D: usize>(
     ops: &Operators<D>,
     nb: &NeighbourList,
-    w_small: &[f64],
     p: &mut Particles<D>,
     kind: GradientKind,
     reference: GradientReference,
@@ -91,7 +89,7 @@ pub fn correct<const D: usize>(
             .with_min_len(256)
             .for_each(|(i, g)| {
                 *g = if pr.kind[i] == Kind::Fluid {
-                    pressure_gradient(ops, nb, w_small, pr, kind, reference, i)
+                    pressure_gradient(ops, nb, pr, kind, reference, i)
                 } else {
                     [0.0; D]
                 };

@@ -11,7 +11,6 @@ use rayon::prelude::*;
 pub fn predict<const D: usize>(
     ops: &Operators<D>,
     nb: &NeighbourList,
-    w_lap: &[f64],
     p: &mut Particles<D>,
     nu: f64,
     g: &Vector<D>,
@@ -32,7 +31,7 @@ pub fn predict<const D: usize>(
             }
             let mut acc = *g;
             if nu > 0.0 && have_list {
-                dim::axpy(&mut acc, nu, &ops.laplacian_vector(nb, w_lap, vel, i));
+                dim::axpy(&mut acc, nu, &ops.laplacian_vector(nb, vel, i));
             }
             *out = dim::add(&v, &dim::scale(&acc, dt));
         });

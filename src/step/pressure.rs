@@ -90,16 +90,14 @@ impl PressureSystem {
         &mut self,
         ops: &Operators<D>,
         nb: &NeighbourList,
-        w_small: &[f64],
-        w_lap: &[f64],
         p: &mut Particles<D>,
         method: &MethodParams,
         inp: PressureInputs<'_, D>,
     ) -> usize {
         let mut isolated = 0;
         loop {
-            self.number_unknowns(nb, w_lap, p, method.wall_pressure);
-            self.assemble(ops, nb, w_small, w_lap, p, method, inp);
+            self.number_unknowns(ops, nb, p, method.wall_pressure);
+            self.assemble(ops, nb, p, method, inp);
             if method.compressibility > 0.0 {
                 break;
             }
@@ -153,8 +151,8 @@ impl PressureSystem {
     /// Mark the pressure carriers and number the unknowns.
     fn number_unknowns<const D: usize>(
         &mut self,
+        ops: &Operators<D>,
         nb: &NeighbourList,
-        w_lap: &[f64],
         p: &mut Particles<D>,
         wall: WallPressure,
     ) {
@@ -165,7 +163,7 @@ impl PressureSystem {
                 (k, WallPressure::Solved) => k == Kind::Wall,
                 (_, WallPressure::Extrapolated) => nb.range(i).any(|q| {
                     let j = nb.j[q] as usize;
-                    w_lap[q] > 0.0 && kind[j] == Kind::Fluid
+                    ops.lap.w(nb.r[q]) > 0.0 && kind[j] == Kind::Fluid
                 }),
             };
         });
@@ -194,8 +192,6 @@ impl PressureSystem {
         &mut self,
         ops: &Operators<D>,
         nb: &NeighbourList,
-        w_small: &[f64],
-        w_lap: &[f64],
         p: &Particles<D>,
         method: &MethodParams,
         inp: PressureInputs<'_, D>,
@@ -222,7 +218,7 @@ impl PressureSystem {
                 let mut diag_slot = None;
                 let mut anchor = false;
                 for q in nb.range(i) {
-                    let w = w_lap[q];
+                    let w = ops.lap.w(nb.r[q]);
                     let j = nb.j[q] as usize;
                     if w == 0.0 || !p.carrier[j] {
                         continue;
@@ -273,11 +269,9 @@ impl PressureSystem {
                 if p.kind[i] == Kind::Fluid {
                     let div = if extrapolated {
                         // the walls act through their rows
-                        ops.divergence_over(nb, w_small, &p.pos, &p.vel, i, |j| {
-                            p.kind[j] == Kind::Fluid
-                        })
+                        ops.divergence_over(nb, &p.pos, &p.vel, i, |j| p.kind[j] == Kind::Fluid)
                     } else {
-                        ops.divergence(nb, w_small, &p.pos, &p.vel, i)
+                        ops.divergence(nb, &p.pos, &p.vel, i)
                     };
                     let compress = (p.n[i] - n0) / n0;
                     *b = -(1.0 - gamma) * rho / dt * div
@@ -304,7 +298,7 @@ impl PressureSystem {
                     let mut s = 0.0;
                     for q in nb.range(i) {
                         let j = nb.j[q] as usize;
-                        if w_lap[q] == 0.0 || !p.carrier[j] {
+                        if ops.lap.w(nb.r[q]) == 0.0 || !p.carrier[j] {
                             continue;
                         }
                         let d = dim::sub(&p.pos[i], &p.pos[j]);
@@ -335,11 +329,11 @@ impl PressureSystem {
                             let absorbed = u_n.clamp(0.0, (d_n - l0).max(0.0) / dt);
                             term += (u_n - absorbed) * d_n;
                         }
-                        s += coef * w_lap[q] * term;
+                        s += coef * ops.lap.w(nb.r[q]) * term;
                     }
                     *b = rho / dt * s;
                 } else {
-                    let div = ops.divergence(nb, w_small, &p.pos, &p.vel, i);
+                    let div = ops.divergence(nb, &p.pos, &p.vel, i);
                     let compress = (p.n[i] - n0) / n0;
                     *b = -(1.0 - gamma) * rho / dt * div
                         + relax * gamma * rho / (dt * dt) * compress;
@@ -401,9 +395,6 @@ mod tests {
         let ops = Operators::<2>::new(KernelKind::Modified, l0, 2.1, 2.1);
         let mut nb = NeighbourList::new(ops.search_radius());
         nb.rebuild(&p.pos);
-        let mut w = crate::operators::PairWeights::default();
-        ops.pair_weights(&nb, &mut w);
-        let (ws, wl) = (w.small(), w.lap());
         let mut sys = PressureSystem::default();
         let method = MethodParams::default();
         let inp = PressureInputs {
@@ -412,7 +403,7 @@ mod tests {
             gravity: [0.0; 2],
             fixed_blocks: &[false, true],
         };
-        sys.assemble_system(&ops, &nb, ws, wl, &mut p, &method, inp);
+        sys.assemble_system(&ops, &nb, &mut p, &method, inp);
         let i = (0..p.len())
             .find(|&i| (p.pos[i][0] - at[0]).abs() < 1e-9 && (p.pos[i][1] - at[1]).abs() < 1e-9)
             .expect("a particle there");
@@ -441,8 +432,6 @@ mod tests {
         let ops = Operators::<2>::new(KernelKind::Modified, 1.0, 2.1, 2.1);
         let mut nb = NeighbourList::new(ops.search_radius());
         nb.rebuild(&p.pos);
-        let mut w = crate::operators::PairWeights::default();
-        ops.pair_weights(&nb, &mut w);
         let mut sys = PressureSystem::default();
         let inp = PressureInputs {
             rho: 1000.0,
@@ -451,7 +440,7 @@ mod tests {
             fixed_blocks: &[false],
         };
         let method = MethodParams::default();
-        let isolated = sys.assemble_system(&ops, &nb, w.small(), w.lap(), &mut p, &method, inp);
+        let isolated = sys.assemble_system(&ops, &nb, &mut p, &method, inp);
         assert_eq!(isolated, 9);
         for i in 0..p.len() {
             let drop = p.pos[i][0] >= 20.0;

@@ -19,7 +19,6 @@ use rayon::prelude::*;
 pub fn shift<const D: usize>(
     ops: &Operators<D>,
     nb: &NeighbourList,
-    w_small: &[f64],
     p: &mut Particles<D>,
     params: &ShiftingParams,
     dt: f64,
@@ -43,7 +42,7 @@ pub fn shift<const D: usize>(
             let mut grad_c = [0.0; D];
             let mut near_surface = pr.surface[i];
             for q in nb.range(i) {
-                let w = w_small[q];
+                let w = ops.small.w(nb.r[q]);
                 if w == 0.0 {
                     continue;
                 }
@@ -76,7 +75,7 @@ pub fn shift<const D: usize>(
             *out = dr;
         });
     if params.velocity_correction {
-        ops.velocity_gradients(nb, w_small, &p.kind, &p.pos, &p.vel, grad);
+        ops.velocity_gradients(nb, &p.kind, &p.pos, &p.vel, grad);
         p.vel
             .par_iter_mut()
             .zip(grad.par_iter().zip(buf.par_iter()))

@@ -17,7 +17,6 @@ use rayon::prelude::*;
 pub fn smooth<const D: usize>(
     ops: &Operators<D>,
     nb: &NeighbourList,
-    w_small: &[f64],
     p: &mut Particles<D>,
     eps: f64,
     form: FilterForm,
@@ -27,7 +26,7 @@ pub fn smooth<const D: usize>(
     let s = eps / ops.n0();
     buf.resize(p.len(), [0.0; D]);
     if form == FilterForm::LinearExact {
-        ops.velocity_gradients(nb, w_small, &p.kind, &p.pos, &p.vel, grad);
+        ops.velocity_gradients(nb, &p.kind, &p.pos, &p.vel, grad);
     }
     let (vel, kind, pos, grad) = (&p.vel, &p.kind, &p.pos, &*grad);
     buf.par_iter_mut()
@@ -38,7 +37,7 @@ pub fn smooth<const D: usize>(
             if kind[i] == Kind::Fluid {
                 for q in nb.range(i) {
                     let j = nb.j[q] as usize;
-                    if kind[j] != Kind::Fluid || w_small[q] <= 0.0 {
+                    if kind[j] != Kind::Fluid || ops.small.w(nb.r[q]) <= 0.0 {
                         continue;
                     }
                     let mut d = dim::sub(&vel[j], &vel[i]);
@@ -51,7 +50,7 @@ pub fn smooth<const D: usize>(
                             d[a] -= lin;
                         }
                     }
-                    dim::axpy(&mut v, s * w_small[q], &d);
+                    dim::axpy(&mut v, s * ops.small.w(nb.r[q]), &d);
                 }
             }
             *out = v;

@@ -12,7 +12,6 @@ use rayon::prelude::*;
 pub fn detect<const D: usize>(
     ops: &Operators<D>,
     nb: &NeighbourList,
-    w_small: &[f64],
     p: &mut Particles<D>,
     params: &SurfaceParams,
 ) {
@@ -25,10 +24,10 @@ pub fn detect<const D: usize>(
         .enumerate()
         .with_min_len(256)
         .for_each(|(i, (n, s))| {
-            *n = ops.number_density(nb, w_small, i);
+            *n = ops.number_density(nb, i);
             *s = kind[i] != Kind::Dummy && {
                 let candidate = *n < params.beta * n0;
-                let f = || dim::norm(&ops.surface_vector(nb, w_small, pos, i));
+                let f = || dim::norm(&ops.surface_vector(nb, pos, i));
                 if params.confirm {
                     candidate && (*n < params.confirm_beta * n0 || f() > confirm_limit)
                 } else {
@@ -75,11 +74,8 @@ mod tests {
         let mut p = corner_lattice();
         let mut nb = NeighbourList::new(ops.search_radius());
         nb.rebuild(&p.pos);
-        let mut w = crate::operators::PairWeights::default();
-        ops.pair_weights(&nb, &mut w);
-        let ws = w.small();
-        detect(&ops, &nb, ws, &mut p, params);
-        let f = dim::norm(&ops.surface_vector(&nb, ws, &p.pos, 0));
+        detect(&ops, &nb, &mut p, params);
+        let f = dim::norm(&ops.surface_vector(&nb, &p.pos, 0));
         (p.surface[0], p.n[0] / ops.n0(), f)
     }
 

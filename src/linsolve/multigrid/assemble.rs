@@ -2,8 +2,7 @@
 //! in the row's own fixed order, so the result does not depend on the number of threads.
 
 use crate::linsolve::CsrMatrix;
-use crate::rows::{Chunk, concat};
-use rayon::prelude::*;
+use crate::rows::RowBuilder;
 
 const NONE: u32 = u32::MAX;
 
@@ -35,66 +34,35 @@ impl RowAccumulator {
         }
     }
 
-    /// Append the row, ascending columns, to `col`/`val`; returns its length.
-    fn flush(&mut self, col: &mut Vec<u32>, val: &mut Vec<f64>) -> usize {
+    /// Append the row, ascending columns, to `col`/`val`.
+    fn flush(&mut self, col: &mut Vec<u32>, val: &mut Vec<f64>) {
         self.entries.sort_unstable_by_key(|e| e.0);
         for &(j, v) in &self.entries {
             self.pos[j as usize] = NONE;
             col.push(j);
             val.push(v);
         }
-        let len = self.entries.len();
         self.entries.clear();
-        len
     }
 }
 
-/// The rows of one contiguous range, built by one task.
-#[derive(Debug, Clone, Default)]
-pub struct Piece {
-    acc: RowAccumulator,
-    rows: Chunk,
-}
-
-/// The buffers of [`assemble`], kept between builds.
-#[derive(Debug, Clone, Default)]
-pub struct Pieces {
-    list: Vec<Piece>,
-    offsets: Vec<usize>,
-}
+/// The buffers of [`assemble`], kept between builds: each task's accumulator and rows.
+pub type Pieces = RowBuilder<RowAccumulator>;
 
 /// Build `out` (`n` rows, columns below `ncols`): `row(i, acc)` adds the entries of row i.
-/// The rows are split into ranges built in parallel (the split may follow the thread count:
-/// each row's entries do not depend on it).
+/// The rows are built in parallel runs (each row's entries do not depend on the split).
 pub fn assemble<F>(n: usize, ncols: usize, pieces: &mut Pieces, out: &mut CsrMatrix, row: F)
 where
     F: Fn(usize, &mut RowAccumulator) + Sync,
 {
-    let k = (n / 512).clamp(1, 4 * rayon::current_num_threads());
-    if pieces.list.len() < k {
-        pieces.list.resize_with(k, Piece::default);
-    }
-    let per = n.div_ceil(k);
-    pieces.list[..k]
-        .par_iter_mut()
-        .enumerate()
-        .for_each(|(t, pc)| {
-            pc.acc.ensure(ncols);
-            let rows = &mut pc.rows;
-            rows.count.clear();
-            rows.a.clear();
-            rows.b.clear();
-            for i in (t * per)..((t + 1) * per).min(n) {
-                row(i, &mut pc.acc);
-                let len = pc.acc.flush(&mut rows.a, &mut rows.b);
-                rows.count.push(len);
-            }
-        });
     out.n = n;
-    concat(
-        &pieces.list[..k],
-        &|pc: &Piece| &pc.rows,
-        &mut pieces.offsets,
+    pieces.build_with(
+        n,
+        |acc, i, col, val| {
+            acc.ensure(ncols);
+            row(i, acc);
+            acc.flush(col, val);
+        },
         &mut out.row_start,
         &mut out.col,
         &mut out.val,
