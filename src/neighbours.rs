@@ -27,6 +27,8 @@ pub struct NeighbourList {
     fill: Vec<u32>,
     /// `sorted_pos[k]` = the position of particle `sorted[k]`, a flat `[f64; D]` per entry.
     sorted_pos: Vec<f64>,
+    /// Per cell: whether it holds a source particle of [`NeighbourList::rebuild_near`].
+    cell_has_source: Vec<bool>,
     rows: RowBuilder,
 }
 
@@ -50,6 +52,27 @@ impl NeighbourList {
 
     /// Rebuild the list for the given positions.
     pub fn rebuild<const D: usize>(&mut self, pos: &[Vector<D>]) {
+        self.build(pos, None::<(fn(usize) -> bool, fn(usize) -> bool)>);
+    }
+
+    /// Rebuild the list, leaving empty the row of every particle with `optional(i)` that has no
+    /// particle with `source(j)` within the radius (e.g. a dummy particle far from any fluid,
+    /// whose neighbours nothing reads). Every other row is the exact one; the rows kept still
+    /// list the particles whose rows are empty.
+    pub fn rebuild_near<const D: usize>(
+        &mut self,
+        pos: &[Vector<D>],
+        optional: impl Fn(usize) -> bool + Sync,
+        source: impl Fn(usize) -> bool + Sync,
+    ) {
+        self.build(pos, Some((optional, source)));
+    }
+
+    fn build<const D: usize, O, S>(&mut self, pos: &[Vector<D>], prune: Option<(O, S)>)
+    where
+        O: Fn(usize) -> bool + Sync,
+        S: Fn(usize) -> bool + Sync,
+    {
         let n = pos.len();
         let grid = Grid::<D>::fit(pos, self.radius);
         // counting sort of particles by cell
@@ -66,6 +89,16 @@ impl NeighbourList {
         }
         for c in 0..grid.total {
             self.cell_start[c + 1] += self.cell_start[c];
+        }
+        // the cells holding a source particle
+        self.cell_has_source.clear();
+        if let Some((_, source)) = &prune {
+            self.cell_has_source.resize(grid.total, false);
+            for (i, &c) in self.cell_of.iter().enumerate() {
+                if source(i) {
+                    self.cell_has_source[c as usize] = true;
+                }
+            }
         }
         self.sorted.clear();
         self.sorted.resize(n, 0);
@@ -88,10 +121,21 @@ impl NeighbourList {
         let r2max = self.radius * self.radius;
         let (cell_of, cell_start, sorted) = (&self.cell_of, &self.cell_start, &self.sorted);
         let sorted_pos = &self.sorted_pos;
+        let has_source = &self.cell_has_source;
         self.rows.build(
             n,
             |i, js, rs| {
                 let before = js.len();
+                let pruned = prune.as_ref().filter(|(optional, _)| optional(i));
+                if pruned.is_some() {
+                    let mut near = false;
+                    grid.for_each_adjacent_run(cell_of[i] as usize, |lo, hi| {
+                        near |= has_source[lo..=hi].iter().any(|&h| h);
+                    });
+                    if !near {
+                        return;
+                    }
+                }
                 let pi = &pos[i];
                 grid.for_each_adjacent_run(cell_of[i] as usize, |lo, hi| {
                     let (a, b) = (cell_start[lo] as usize, cell_start[hi + 1] as usize);
@@ -101,6 +145,13 @@ impl NeighbourList {
                 // the squared distances kept become distances
                 for r in &mut rs[before..] {
                     *r = r.sqrt();
+                }
+                if let Some((_, source)) = pruned {
+                    if !js[before..].iter().any(|&j| source(j as usize)) {
+                        js.truncate(before);
+                        rs.truncate(before);
+                        return;
+                    }
                 }
                 sort_pairs(&mut js[before..], &mut rs[before..]);
             },

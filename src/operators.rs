@@ -50,7 +50,7 @@ impl<const D: usize> Operators<D> {
     /// Number density n_i (Eq. 8).
     #[inline]
     pub fn number_density(&self, nb: &NeighbourList, i: usize) -> f64 {
-        nb.range(i).map(|p| self.small.w(nb.r[p])).sum()
+        nb.range(i).fold(0.0, |s, p| s + self.small.w(nb.r[p]))
     }
 
     /// Divergence of a vector field (Eq. 5).

@@ -8,7 +8,7 @@ use crate::error::CaseError;
 use crate::error::RunError;
 use crate::guard::{Guard, diagnose};
 use crate::linsolve::SolveReport;
-use crate::method::MethodParams;
+use crate::method::{MethodParams, WallPressure};
 use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
 use crate::particles::{Kind, Particles};
@@ -148,7 +148,7 @@ impl<const D: usize> Simulation<D> {
     }
 
     fn refresh_neighbours(&mut self) {
-        self.nb.rebuild(&self.particles.pos);
+        rebuild_neighbours(&mut self.nb, &self.particles, self.method.wall_pressure);
     }
 
     /// Put back a saved state (a checkpoint of this case): particles, neighbour list, clock and
@@ -262,7 +262,7 @@ impl<const D: usize> Simulation<D> {
         }
         laps.lap(&mut self.timing, Stage::Reorder);
         // 4. neighbour search at r* (before the collision, which only nudges particles)
-        self.nb.rebuild(&self.particles.pos);
+        rebuild_neighbours(&mut self.nb, &self.particles, m.wall_pressure);
         laps.lap(&mut self.timing, Stage::Neighbours);
         // 3. collision model
         if m.collision.enabled {
@@ -377,4 +377,27 @@ impl<const D: usize> Simulation<D> {
             .inspect(&self.particles, &self.bodies, self.time)
             .map_err(|trip| self.failure(trip.reason, &trip.detail, &trip.particles))
     }
+}
+
+/// Rebuild the neighbour list at the current positions. A solid particle that takes part in
+/// the pressure equation only through fluid near it (every dummy particle; a wall particle too
+/// when the wall pressure is extrapolated) gets an empty row where no fluid is within the
+/// search radius: it carries no pressure and no stage reads its neighbours (its number density
+/// reads 0 in the output).
+fn rebuild_neighbours<const D: usize>(
+    nb: &mut NeighbourList,
+    p: &Particles<D>,
+    wall: WallPressure,
+) {
+    let kind = &p.kind;
+    let walls_too = wall == WallPressure::Extrapolated;
+    nb.rebuild_near(
+        &p.pos,
+        |i| match kind[i] {
+            Kind::Fluid => false,
+            Kind::Wall => walls_too,
+            Kind::Dummy => true,
+        },
+        |j| kind[j] == Kind::Fluid,
+    );
 }
