@@ -146,12 +146,12 @@ impl NeighbourList {
                 for r in &mut rs[before..] {
                     *r = r.sqrt();
                 }
-                if let Some((_, source)) = pruned {
-                    if !js[before..].iter().any(|&j| source(j as usize)) {
-                        js.truncate(before);
-                        rs.truncate(before);
-                        return;
-                    }
+                if let Some((_, source)) = pruned
+                    && !js[before..].iter().any(|&j| source(j as usize))
+                {
+                    js.truncate(before);
+                    rs.truncate(before);
+                    return;
                 }
                 sort_pairs(&mut js[before..], &mut rs[before..]);
             },
@@ -369,7 +369,39 @@ mod tests {
         }
     }
 
+    /// `rebuild_near` with particles `k % 3 == 0` optional and `k % 5 == 0` sources: an
+    /// optional row is empty exactly where no source is within the radius, and every other row
+    /// is the brute-force one.
+    fn check_near<const D: usize>(pos: Vec<Vector<D>>, radius: f64) {
+        let (optional, source) = (
+            |i: usize| i.is_multiple_of(3),
+            |j: usize| j.is_multiple_of(5),
+        );
+        let mut list = NeighbourList::new(radius);
+        list.rebuild_near(&pos, optional, source);
+        let expect = brute(&pos, radius);
+        for (i, e) in expect.iter().enumerate() {
+            let got: Vec<u32> = list.j[list.range(i)].to_vec();
+            let near_source = e.iter().any(|&j| source(j as usize));
+            if optional(i) && !near_source {
+                assert!(got.is_empty(), "particle {i}: an empty row expected");
+            } else {
+                assert_eq!(&got, e, "particle {i}");
+            }
+            for q in list.range(i) {
+                let d = crate::dim::norm(&crate::dim::sub(&pos[list.j[q] as usize], &pos[i]));
+                assert_eq!(list.r[q], d, "distance {i}-{}", list.j[q]);
+            }
+        }
+    }
+
     proptest! {
+        #[test]
+        fn rows_near_a_source_equal_brute_force_and_the_rest_are_empty(pts in proptest::collection::vec((-1.0f64..1.0, 0.0f64..0.3, -0.5f64..2.0), 0..300), radius in 0.02f64..0.6) {
+            check_near::<3>(pts.iter().map(|&(x, y, z)| [x, y, z]).collect(), radius);
+            check_near::<2>(pts.into_iter().map(|(x, _, z)| [x, z]).collect(), radius);
+        }
+
         #[test]
         fn equals_brute_force_2d(pts in proptest::collection::vec((-1.0f64..1.0, -0.5f64..2.0), 0..300), radius in 0.01f64..0.5) {
             check::<2>(pts.into_iter().map(|(x, z)| [x, z]).collect(), radius);
