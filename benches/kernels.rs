@@ -7,7 +7,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use mps::case::preset;
-use mps::linsolve::{RowProducts, SlicedMatrix, Solver};
+use mps::linsolve::{CsrMatrix, RowProducts, Solver, SparseRows};
 use mps::method::SolverKind;
 use mps::pipeline::Simulation;
 use mps::step::pressure::PressureInputs;
@@ -49,15 +49,16 @@ fn kernels(c: &mut Criterion) {
     });
 
     let a = &system.matrix;
-    let x: Vec<f64> = (0..a.n).map(|i| (i as f64).sin()).collect();
-    let mut y = vec![0.0; a.n];
+    let mut csr = CsrMatrix::default();
+    a.to_csr(&mut csr);
+    let x: Vec<f64> = (0..a.n()).map(|i| (i as f64).sin()).collect();
+    let mut y = vec![0.0; a.n()];
     g.bench_function(
-        format!("spmv csr ({} rows, {} entries)", a.n, a.nnz()),
-        |b| b.iter(|| a.mul(black_box(&x), &mut y)),
+        format!("spmv csr ({} rows, {} entries)", a.n(), a.nnz()),
+        |b| b.iter(|| csr.mul(black_box(&x), &mut y)),
     );
-    let sliced = SlicedMatrix::from(a);
     g.bench_function("spmv sliced (SELL-4, the solvers' product)", |b| {
-        b.iter(|| sliced.mul(black_box(&x), &mut y))
+        b.iter(|| a.mul(black_box(&x), &mut y))
     });
 
     let ids = system.particle.clone();
@@ -73,7 +74,7 @@ fn kernels(c: &mut Criterion) {
         let mut solver = Solver::default();
         g.bench_function(name, |b| {
             b.iter(|| {
-                let mut x = vec![0.0; a.n];
+                let mut x = vec![0.0; a.n()];
                 solver
                     .solve(&params, a, &system.rhs, &mut x, &ids)
                     .expect("converges")

@@ -8,64 +8,120 @@
 
 use rayon::prelude::*;
 
-/// Rows per task.
-const CHUNK: usize = 256;
 /// Tasks per round, per thread.
 const TASKS_PER_THREAD: usize = 16;
 
 /// Reusable per-task buffers for [`RowBuilder::build`]; `S` is a scratch state each task
-/// keeps between rows and builds (e.g. a sparse accumulator).
-#[derive(Debug, Clone, Default)]
-pub struct RowBuilder<S = ()> {
-    tasks: Vec<Task<S>>,
+/// keeps between rows and builds (e.g. a sparse accumulator), `B` the type of an entry's
+/// second value.
+#[derive(Debug, Clone)]
+pub struct RowBuilder<S = (), B = f64> {
+    tasks: Vec<Task<S, B>>,
     offsets: Vec<usize>,
 }
 
-/// The rows of one contiguous run: each row's entry count and the entries.
+impl<S, B> Default for RowBuilder<S, B> {
+    fn default() -> Self {
+        Self {
+            tasks: Vec::new(),
+            offsets: Vec::new(),
+        }
+    }
+}
+
+/// The rows of one contiguous run, built by one task: each row's entry count and the entries.
 #[derive(Debug, Clone, Default)]
-struct Task<S> {
+pub struct Task<S, B> {
     state: S,
     count: Vec<usize>,
     a: Vec<u32>,
-    b: Vec<f64>,
+    b: Vec<B>,
 }
 
-impl RowBuilder<()> {
+impl<S, B> Task<S, B> {
+    /// The entry count of each row.
+    pub fn count(&self) -> &[usize] {
+        &self.count
+    }
+
+    /// The rows' first values, concatenated.
+    pub fn a(&self) -> &[u32] {
+        &self.a
+    }
+
+    /// The rows' second values, concatenated.
+    pub fn b(&self) -> &[B] {
+        &self.b
+    }
+}
+
+/// Where a [`RowBuilder`] puts the rows it builds, a round at a time.
+pub trait RowSink<B> {
+    /// Before the first round of a build of `n` rows.
+    fn begin(&mut self, n: usize);
+
+    /// The rows `first..` of one round, in the runs `runs` (consecutive, in order; every run
+    /// but the build's last holds [`CHUNK`] rows).
+    fn append<S: Sync>(&mut self, first: usize, runs: &[Task<S, B>]);
+
+    /// After the last round.
+    fn finish(&mut self);
+}
+
+/// Rows per task (a whole number of the sliced matrix's slices).
+pub const CHUNK: usize = 256;
+
+impl<B: Copy + Default + Send + Sync> RowBuilder<(), B> {
     /// Fill rows `0..n`: `fill(i, a, b)` appends row i's entries to `a` and `b` (same length).
     /// The result is `start` (n + 1 offsets) and the concatenated entries, identical for any
     /// number of threads.
     pub fn build(
         &mut self,
         n: usize,
-        fill: impl Fn(usize, &mut Vec<u32>, &mut Vec<f64>) + Sync,
+        fill: impl Fn(usize, &mut Vec<u32>, &mut Vec<B>) + Sync,
         start: &mut Vec<usize>,
         a: &mut Vec<u32>,
-        b: &mut Vec<f64>,
+        b: &mut Vec<B>,
     ) {
         self.build_with(n, |_, i, a, b| fill(i, a, b), start, a, b);
     }
 }
 
-impl<S: Default + Send + Sync> RowBuilder<S> {
+impl<S: Default + Send + Sync, B: Copy + Default + Send + Sync> RowBuilder<S, B> {
     /// As [`RowBuilder::build`], `fill(state, i, a, b)` also given its task's scratch state.
     pub fn build_with(
         &mut self,
         n: usize,
-        fill: impl Fn(&mut S, usize, &mut Vec<u32>, &mut Vec<f64>) + Sync,
+        fill: impl Fn(&mut S, usize, &mut Vec<u32>, &mut Vec<B>) + Sync,
         start: &mut Vec<usize>,
         a: &mut Vec<u32>,
-        b: &mut Vec<f64>,
+        b: &mut Vec<B>,
+    ) {
+        let mut sink = Compressed {
+            start,
+            a,
+            b,
+            n: 0,
+            len: 0,
+            offsets: std::mem::take(&mut self.offsets),
+        };
+        self.build_into(n, fill, &mut sink);
+        self.offsets = sink.offsets;
+    }
+
+    /// Fill rows `0..n` as [`RowBuilder::build_with`] does, handing each round to `sink`.
+    pub fn build_into(
+        &mut self,
+        n: usize,
+        fill: impl Fn(&mut S, usize, &mut Vec<u32>, &mut Vec<B>) + Sync,
+        sink: &mut impl RowSink<B>,
     ) {
         let per_round = TASKS_PER_THREAD * rayon::current_num_threads().max(1);
         let ntasks = n.div_ceil(CHUNK).min(per_round);
         if self.tasks.len() < ntasks {
             self.tasks.resize_with(ntasks, Task::default);
         }
-        start.resize(n + 1, 0);
-        start[0] = 0;
-        // `a` and `b` keep their length between builds (no refill with zeros); written by
-        // index up to `len`, cut to it at the end
-        let mut len = 0;
+        sink.begin(n);
         let mut first = 0;
         while first < n {
             let m = (n - first).div_ceil(CHUNK).min(per_round);
@@ -84,37 +140,16 @@ impl<S: Default + Send + Sync> RowBuilder<S> {
                         task.count.push(task.a.len() - before);
                     }
                 });
-            let tasks = &self.tasks[..m];
-            self.offsets.clear();
-            self.offsets.push(len);
-            for t in tasks {
-                self.offsets.push(self.offsets.last().unwrap() + t.a.len());
-            }
-            let end = *self.offsets.last().unwrap();
-            if end > a.len() {
-                let done = (first + m * CHUNK).min(n);
-                grow(a, end, done, n, 0);
-                grow(b, end, done, n, 0.0);
-            }
-            let rows = (first + m * CHUNK).min(n) - first;
-            scatter(
-                tasks,
-                &self.offsets,
-                &mut start[first + 1..first + 1 + rows],
-                &mut a[len..end],
-                &mut b[len..end],
-            );
-            len = end;
-            first += rows;
+            sink.append(first, &self.tasks[..m]);
+            first = (first + m * CHUNK).min(n);
         }
-        a.truncate(len);
-        b.truncate(len);
+        sink.finish();
     }
 }
 
 /// Lengthen `v` to `end` entries; where its capacity is short, reserve what the whole build
 /// (`n` rows) would take at the density of the `done` rows built so far, 5 % over.
-fn grow<T: Copy>(v: &mut Vec<T>, end: usize, done: usize, n: usize, zero: T) {
+pub fn grow<T: Copy>(v: &mut Vec<T>, end: usize, done: usize, n: usize, zero: T) {
     if end > v.capacity() {
         let projected = (end as f64 * n as f64 / done.max(1) as f64 * 1.05) as usize;
         v.reserve_exact(projected.max(end) - v.len());
@@ -122,15 +157,63 @@ fn grow<T: Copy>(v: &mut Vec<T>, end: usize, done: usize, n: usize, zero: T) {
     v.resize(end, zero);
 }
 
+/// The compressed-row result: `start` (n + 1 offsets) and the concatenated entries. `a` and
+/// `b` keep their length between builds (no refill with zeros), are written by index up to
+/// `len` and cut to it at the end.
+struct Compressed<'a, B> {
+    start: &'a mut Vec<usize>,
+    a: &'a mut Vec<u32>,
+    b: &'a mut Vec<B>,
+    n: usize,
+    len: usize,
+    offsets: Vec<usize>,
+}
+
+impl<B: Copy + Default + Send + Sync> RowSink<B> for Compressed<'_, B> {
+    fn begin(&mut self, n: usize) {
+        self.n = n;
+        self.len = 0;
+        self.start.resize(n + 1, 0);
+        self.start[0] = 0;
+    }
+
+    fn append<S: Sync>(&mut self, first: usize, runs: &[Task<S, B>]) {
+        self.offsets.clear();
+        self.offsets.push(self.len);
+        for t in runs {
+            self.offsets.push(self.offsets.last().unwrap() + t.a.len());
+        }
+        let end = *self.offsets.last().unwrap();
+        let rows: usize = runs.iter().map(|t| t.count.len()).sum();
+        if end > self.a.len() {
+            grow(self.a, end, first + rows, self.n, 0);
+            grow(self.b, end, first + rows, self.n, B::default());
+        }
+        scatter(
+            runs,
+            &self.offsets,
+            &mut self.start[first + 1..first + 1 + rows],
+            &mut self.a[self.len..end],
+            &mut self.b[self.len..end],
+        );
+        self.len = end;
+    }
+
+    fn finish(&mut self) {
+        self.a.truncate(self.len);
+        self.b.truncate(self.len);
+    }
+}
+
 /// Copy the tasks' entries (their first entries at `offsets`, one more for the end) into `a`
 /// and `b` (which start at `offsets[0]`) and their rows' end offsets into `ends`, splitting
 /// the work in halves.
-fn scatter<S: Sync>(
-    tasks: &[Task<S>],
+fn scatter<S: Sync, B: Copy + Send + Sync>(
+    tasks: &[Task<S, B>],
     offsets: &[usize],
     ends: &mut [usize],
     a: &mut [u32],
-    b: &mut [f64],
+    b: &mut [B],
 ) {
     if tasks.len() <= 2 {
         let (mut ends, mut a, mut b) = (ends, a, b);

@@ -5,7 +5,7 @@
 use mps::case::{Case, preset};
 use mps::linsolve::{
     CgWork, CsrMatrix, Jacobi, RowProducts, SaCycle, SaSettings, SlicedMatrix, SmoothedAggregation,
-    Solver, cholesky_solve, conjugate_gradient,
+    Solver, SparseRows, cholesky_solve, conjugate_gradient,
 };
 use mps::method::{Scheme, SolverKind, SolverParams};
 use mps::pipeline::Simulation;
@@ -36,6 +36,13 @@ fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |m, x| m.max(x.abs()))
 }
 
+/// The assembled matrix (sliced) in CSR.
+fn csr(m: &SlicedMatrix) -> CsrMatrix {
+    let mut a = CsrMatrix::default();
+    m.to_csr(&mut a);
+    a
+}
+
 fn residual(a: &CsrMatrix, b: &[f64], x: &[f64]) -> f64 {
     let mut ax = vec![0.0; a.n];
     a.mul(x, &mut ax);
@@ -50,7 +57,7 @@ fn residual(a: &CsrMatrix, b: &[f64], x: &[f64]) -> f64 {
 
 fn check(scheme: Scheme) {
     let sim = advanced(scheme, 5);
-    let a = &sim.pressure.matrix;
+    let a = &csr(&sim.pressure.matrix);
     let b = &sim.pressure.rhs;
     assert!(
         a.n > 300,
@@ -90,7 +97,7 @@ fn check(scheme: Scheme) {
         params.kind = kind;
         let mut x_cg = vec![0.0; a.n];
         let rep = Solver::default()
-            .solve(&params, a, b, &mut x_cg, &ids)
+            .solve(&params, &SlicedMatrix::from(a), b, &mut x_cg, &ids)
             .expect("CG converges");
         assert!(
             rep.residual <= 1e-12,
@@ -152,7 +159,7 @@ fn check(scheme: Scheme) {
         ..params
     };
     Solver::default()
-        .solve(&direct, a, b, &mut x_backend, &ids)
+        .solve(&direct, &SlicedMatrix::from(a), b, &mut x_backend, &ids)
         .expect("direct solve");
     assert_eq!(
         x_backend, x_direct,
@@ -185,7 +192,7 @@ fn textbook_scheme_matrix_is_symmetric_and_cg_matches_cholesky() {
 #[test]
 fn particle_pressure_is_the_solution_of_the_system() {
     let sim = advanced(Scheme::Default, 5);
-    let a = &sim.pressure.matrix;
+    let a = &csr(&sim.pressure.matrix);
     let mut x = vec![0.0; a.n];
     cholesky_solve(a, &sim.pressure.rhs, &mut x).expect("SPD");
     let scale = max_abs(&x);
@@ -221,7 +228,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 fn smoothed_aggregation_cycle_is_symmetric_and_cg_sa_matches_cholesky() {
     for scheme in [Scheme::Default, Scheme::Paper] {
         let sim = advanced(scheme, 5);
-        let a = &sim.pressure.matrix;
+        let a = &csr(&sim.pressure.matrix);
         let b = &sim.pressure.rhs;
         let settings = SaSettings {
             coarse_size: 40,
@@ -292,7 +299,7 @@ fn smoothed_aggregation_cycle_is_symmetric_and_cg_sa_matches_cholesky() {
 fn iterations(params: &SolverParams, a: &CsrMatrix, b: &[f64]) -> usize {
     let mut x = vec![0.0; a.n];
     let rep = Solver::default()
-        .solve(params, a, b, &mut x, &[])
+        .solve(params, &SlicedMatrix::from(a), b, &mut x, &[])
         .expect("CG converges");
     assert!(residual(a, b, &x) <= 1.01 * params.tolerance);
     rep.iterations
@@ -317,7 +324,7 @@ fn three_d_smoothed_aggregation_converges_like_ruge_stueben() {
     let params = sim.method.solver;
     assert_eq!(params.kind, SolverKind::CgSa);
     assert_eq!(params.sa_theta, SolverParams::default().sa_theta_3d);
-    let (m, b) = (&sim.pressure.matrix, &sim.pressure.rhs);
+    let (m, b) = (&csr(&sim.pressure.matrix), &sim.pressure.rhs);
     assert!(m.n > 4000, "{} unknowns", m.n);
     let sa = iterations(&params, m, b);
     let rs = iterations(

@@ -5,7 +5,7 @@
 //! [`Preconditioner`]: Jacobi (the diagonal) or an algebraic-multigrid cycle.
 
 use super::reduce::BLOCK;
-use super::{CsrMatrix, RowProducts, SolveReport, SolverError};
+use super::{RowProducts, SolveReport, SolverError, SparseRows};
 use crate::method::SolverParams;
 use rayon::prelude::*;
 
@@ -22,8 +22,10 @@ pub struct Jacobi {
 
 impl Jacobi {
     /// Set up for matrix `a`; fails where a diagonal entry is not positive.
-    pub fn setup(&mut self, a: &CsrMatrix) -> Result<(), SolverError> {
-        a.diagonal(&mut self.inv_diag);
+    pub fn setup(&mut self, a: &impl SparseRows) -> Result<(), SolverError> {
+        self.inv_diag.clear();
+        self.inv_diag
+            .extend((0..a.n()).map(|i| a.diagonal_entry(i)));
         for d in self.inv_diag.iter_mut() {
             if *d <= 0.0 || !d.is_finite() {
                 return Err(SolverError::NotPositiveDefinite(format!(

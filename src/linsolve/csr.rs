@@ -109,3 +109,136 @@ impl CsrMatrix {
         }
     }
 }
+
+/// The entries of one row of a matrix, in ascending column order, as (column, value).
+#[derive(Debug, Clone, Copy)]
+pub struct Row<'a> {
+    col: &'a [u32],
+    val: &'a [f64],
+    /// Distance between a row's consecutive entries in `col` and `val` (1 in CSR, the slice
+    /// height in a sliced matrix).
+    stride: usize,
+    len: usize,
+}
+
+impl<'a> Row<'a> {
+    /// The row whose k-th entry is `col[k * stride]`, `val[k * stride]`, for k below `len`.
+    #[inline(always)]
+    pub fn new(col: &'a [u32], val: &'a [f64], stride: usize, len: usize) -> Self {
+        assert!(
+            len == 0 || (len - 1) * stride < col.len().min(val.len()),
+            "a row within its arrays"
+        );
+        Self {
+            col,
+            val,
+            stride,
+            len,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The k-th entry, k below the length.
+    #[inline(always)]
+    pub fn get(&self, k: usize) -> (u32, f64) {
+        assert!(k < self.len, "an entry of the row");
+        let q = k * self.stride;
+        // SAFETY: q = k stride <= (len - 1) stride, within both arrays (asserted in `new`)
+        unsafe { (*self.col.get_unchecked(q), *self.val.get_unchecked(q)) }
+    }
+
+    /// The last entry, if any.
+    pub fn last(&self) -> Option<(u32, f64)> {
+        self.len.checked_sub(1).map(|k| self.get(k))
+    }
+}
+
+impl<'a> IntoIterator for Row<'a> {
+    type Item = (u32, f64);
+    type IntoIter = RowIter<'a>;
+
+    #[inline(always)]
+    fn into_iter(self) -> RowIter<'a> {
+        RowIter { row: self, k: 0 }
+    }
+}
+
+/// Iterator over a [`Row`].
+#[derive(Debug, Clone)]
+pub struct RowIter<'a> {
+    row: Row<'a>,
+    k: usize,
+}
+
+impl Iterator for RowIter<'_> {
+    type Item = (u32, f64);
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<(u32, f64)> {
+        (self.k < self.row.len).then(|| {
+            let e = self.row.get(self.k);
+            self.k += 1;
+            e
+        })
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let left = self.row.len - self.k;
+        (left, Some(left))
+    }
+}
+
+/// A sparse matrix read row by row (the multigrid set-up, the direct solve): CSR, or the
+/// sliced form the pressure equation is assembled in.
+pub trait SparseRows: Sync {
+    /// Number of rows.
+    fn n(&self) -> usize;
+
+    /// Row i, ascending columns.
+    fn row(&self, i: usize) -> Row<'_>;
+
+    /// The diagonal entry of row i (zero where absent).
+    #[inline]
+    fn diagonal_entry(&self, i: usize) -> f64 {
+        self.row(i)
+            .into_iter()
+            .find(|&(j, _)| j as usize == i)
+            .map_or(0.0, |(_, v)| v)
+    }
+
+    /// A copy in CSR form, into `out` (its buffers reused).
+    fn to_csr(&self, out: &mut CsrMatrix) {
+        let n = self.n();
+        out.n = n;
+        out.row_start.clear();
+        out.col.clear();
+        out.val.clear();
+        out.row_start.push(0);
+        for i in 0..n {
+            for (j, v) in self.row(i) {
+                out.col.push(j);
+                out.val.push(v);
+            }
+            out.row_start.push(out.col.len());
+        }
+    }
+}
+
+impl SparseRows for CsrMatrix {
+    fn n(&self) -> usize {
+        self.n
+    }
+
+    #[inline(always)]
+    fn row(&self, i: usize) -> Row<'_> {
+        let (lo, hi) = (self.row_start[i], self.row_start[i + 1]);
+        Row::new(&self.col[lo..hi], &self.val[lo..hi], 1, hi - lo)
+    }
+}

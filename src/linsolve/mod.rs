@@ -12,7 +12,7 @@ mod sliced;
 pub use amg::AmgPreconditioner;
 pub use carry::{Carry, Reuse};
 pub use cg::{CgWork, Jacobi, Preconditioner, conjugate_gradient};
-pub use csr::CsrMatrix;
+pub use csr::{CsrMatrix, Row, RowIter, SparseRows};
 pub use direct::cholesky_solve;
 pub use multigrid::{SaCycle, SaSettings, SaTiming, SmoothedAggregation};
 pub use reduce::{det_dot, det_sum};
@@ -54,8 +54,8 @@ pub struct Solver {
     pub sa: SmoothedAggregation,
     work: cg::CgWork,
     jacobi: Jacobi,
-    /// The matrix of the solve in slices, for CG's and the cycle's products.
-    sliced: SlicedMatrix,
+    /// The matrix of the solve in CSR, for the backends that take it (`cg-amg`, `direct`).
+    csr: CsrMatrix,
     /// The initial guess of a solve with a carried hierarchy (for its retry).
     x0: Vec<f64>,
 }
@@ -82,20 +82,15 @@ impl Solver {
     pub fn solve(
         &mut self,
         params: &SolverParams,
-        a: &CsrMatrix,
+        a: &SlicedMatrix,
         b: &[f64],
         x: &mut [f64],
         ids: &[u32],
     ) -> Result<SolveReport, SolverError> {
-        if params.kind != SolverKind::Direct {
-            // every CG backend multiplies by the sliced copy
-            self.sliced.assign(a);
-        }
         match params.kind {
             SolverKind::CgJacobi => {
                 self.jacobi.setup(a)?;
-                let s = &self.sliced;
-                conjugate_gradient(s, b, x, params, &mut self.jacobi, &mut self.work)
+                conjugate_gradient(a, b, x, params, &mut self.jacobi, &mut self.work)
             }
             SolverKind::CgAmg | SolverKind::CgSa | SolverKind::Auto => {
                 if self.builds_next(params) {
@@ -112,7 +107,10 @@ impl Solver {
                     self.multigrid(params, a, b, x, ids)
                 })
             }
-            SolverKind::Direct => cholesky_solve(a, b, x),
+            SolverKind::Direct => {
+                a.to_csr(&mut self.csr);
+                cholesky_solve(&self.csr, b, x)
+            }
         }
     }
 
@@ -121,26 +119,28 @@ impl Solver {
     fn multigrid(
         &mut self,
         params: &SolverParams,
-        a: &CsrMatrix,
+        a: &SlicedMatrix,
         b: &[f64],
         x: &mut [f64],
         ids: &[u32],
     ) -> Result<SolveReport, SolverError> {
         if params.kind == SolverKind::CgAmg {
             let reuse = params.amg_reuse();
-            let built = self.amg.prepare(a, ids, params.amg_coarsening, reuse)?;
-            let s = &self.sliced;
-            let report = conjugate_gradient(s, b, x, params, &mut self.amg, &mut self.work)?;
+            a.to_csr(&mut self.csr);
+            let built = self
+                .amg
+                .prepare(&self.csr, ids, params.amg_coarsening, reuse)?;
+            let report = conjugate_gradient(a, b, x, params, &mut self.amg, &mut self.work)?;
             self.amg.carry.solved(&report, built, reuse);
             return Ok(report);
         }
         let reuse = params.sa_reuse();
         let built = self.sa.prepare(a, ids, &params.into(), reuse)?;
         let mut cycle = SaCycle {
-            a: &self.sliced,
+            a,
             sa: &mut self.sa,
         };
-        let report = conjugate_gradient(&self.sliced, b, x, params, &mut cycle, &mut self.work)?;
+        let report = conjugate_gradient(a, b, x, params, &mut cycle, &mut self.work)?;
         self.sa.carry.solved(&report, built, reuse);
         Ok(report)
     }

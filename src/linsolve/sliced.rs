@@ -7,6 +7,8 @@
 //! Built once for each matrix (O(nnz)); a solve multiplies by it some 80 times.
 
 use super::CsrMatrix;
+use super::csr::{Row, SparseRows};
+use crate::rows::{CHUNK, RowBuilder, RowSink, Task, grow};
 use rayon::prelude::*;
 
 /// Rows per slice.
@@ -51,16 +53,149 @@ impl RowProducts for CsrMatrix {
     }
 }
 
-/// A CSR matrix in slices of [`SLICE`] rows.
-#[derive(Debug, Clone, Default, PartialEq)]
+/// A sparse matrix in slices of [`SLICE`] rows.
+#[derive(Debug, Clone, Default)]
 pub struct SlicedMatrix {
     n: usize,
     /// Slice s holds entries `slice_start[s]..slice_start[s + 1]`, `SLICE` per pass.
     slice_start: Vec<usize>,
+    /// Entries of each row (its padding not counted).
+    row_len: Vec<u32>,
     col: Vec<u32>,
     val: Vec<f64>,
     /// One more than the largest column (0 if none): the least length of x.
     ncols: usize,
+    /// Scratch of [`SlicedMatrix::build_rows`]: each task's first entry in a round.
+    offsets: Vec<usize>,
+}
+
+/// [`SlicedMatrix::build_rows`]'s sink: each round's tasks laid out in slices (a task's rows
+/// are whole slices: [`CHUNK`] is a multiple of [`SLICE`]), written in parallel.
+struct SliceSink<'a> {
+    m: &'a mut SlicedMatrix,
+    /// Entries (padding included) written so far.
+    len: usize,
+    offsets: Vec<usize>,
+}
+
+/// The padded size of a task's slices (each slice its longest row, `SLICE` times).
+fn task_entries<S>(t: &Task<S, f64>) -> usize {
+    t.count()
+        .chunks(SLICE)
+        .map(|c| SLICE * c.iter().max().copied().unwrap_or(0))
+        .sum()
+}
+
+impl RowSink<f64> for SliceSink<'_> {
+    fn begin(&mut self, n: usize) {
+        let m = &mut *self.m;
+        m.n = n;
+        m.slice_start.resize(n.div_ceil(SLICE) + 1, 0);
+        m.slice_start[0] = 0;
+        m.row_len.resize(n, 0);
+        m.ncols = 0;
+        self.len = 0;
+    }
+
+    fn append<S: Sync>(&mut self, first: usize, runs: &[Task<S, f64>]) {
+        const { assert!(CHUNK.is_multiple_of(SLICE)) };
+        let m = &mut *self.m;
+        self.offsets.clear();
+        self.offsets.push(self.len);
+        for t in runs {
+            self.offsets
+                .push(self.offsets.last().unwrap() + task_entries(t));
+        }
+        let end = *self.offsets.last().unwrap();
+        let rows: usize = runs.iter().map(|t| t.count().len()).sum();
+        if end > m.col.len() {
+            grow(&mut m.col, end, first + rows, m.n, 0);
+            grow(&mut m.val, end, first + rows, m.n, 0.0);
+        }
+        let s0 = first / SLICE;
+        let slices = rows.div_ceil(SLICE);
+        let ncols = lay_out(
+            runs,
+            &self.offsets,
+            &mut m.slice_start[s0 + 1..s0 + 1 + slices],
+            &mut m.row_len[first..first + rows],
+            &mut m.col[self.len..end],
+            &mut m.val[self.len..end],
+        );
+        m.ncols = m.ncols.max(ncols);
+        self.len = end;
+    }
+
+    fn finish(&mut self) {
+        self.m.col.truncate(self.len);
+        self.m.val.truncate(self.len);
+    }
+}
+
+/// Write the tasks' rows in slices (their first entries at `offsets`, one more for the end)
+/// into `col` and `val`, the slices' end offsets into `ends` and the rows' lengths into
+/// `row_len`, splitting the work in halves; returns one more than the largest column.
+fn lay_out<S: Sync>(
+    tasks: &[Task<S, f64>],
+    offsets: &[usize],
+    ends: &mut [usize],
+    row_len: &mut [u32],
+    col: &mut [u32],
+    val: &mut [f64],
+) -> usize {
+    if tasks.len() > 2 {
+        let mid = tasks.len() / 2;
+        let split = offsets[mid] - offsets[0];
+        let rows: usize = tasks[..mid].iter().map(|t| t.count().len()).sum();
+        let (e0, e1) = ends.split_at_mut(rows / SLICE);
+        let (l0, l1) = row_len.split_at_mut(rows);
+        let (c0, c1) = col.split_at_mut(split);
+        let (v0, v1) = val.split_at_mut(split);
+        let (a, b) = rayon::join(
+            || lay_out(&tasks[..mid], &offsets[..=mid], e0, l0, c0, v0),
+            || lay_out(&tasks[mid..], &offsets[mid..], e1, l1, c1, v1),
+        );
+        return a.max(b);
+    }
+    let mut ncols = 0;
+    let (mut ends, mut row_len) = (ends, row_len);
+    let mut q = 0;
+    for (t, &first) in tasks.iter().zip(offsets) {
+        let count = t.count();
+        let (a, b) = (t.a(), t.b());
+        ncols = ncols.max(a.iter().max().map_or(0, |&c| c as usize + 1));
+        let (e, er) = ends.split_at_mut(count.len().div_ceil(SLICE));
+        let (l, lr) = row_len.split_at_mut(count.len());
+        let mut row_start = 0;
+        let mut end = first;
+        for (s, lens) in count.chunks(SLICE).enumerate() {
+            let width = lens.iter().max().copied().unwrap_or(0);
+            // each lane's first entry in the task's buffers
+            let mut at = [0usize; SLICE];
+            for (r, &len) in lens.iter().enumerate() {
+                at[r] = row_start;
+                row_start += len;
+                l[s * SLICE + r] = len as u32;
+            }
+            let any = lens.iter().position(|&len| len > 0).map_or(0, |r| a[at[r]]);
+            for k in 0..width {
+                for r in 0..SLICE {
+                    let (c, v) = match lens.get(r) {
+                        Some(&len) if k < len => (a[at[r] + k], b[at[r] + k]),
+                        Some(&len) if len > 0 => (a[at[r] + len - 1], 0.0),
+                        _ => (any, 0.0),
+                    };
+                    col[q] = c;
+                    val[q] = v;
+                    q += 1;
+                }
+            }
+            end += SLICE * width;
+            e[s] = end;
+        }
+        (ends, row_len) = (er, lr);
+    }
+    ncols
 }
 
 impl From<&CsrMatrix> for SlicedMatrix {
@@ -71,11 +206,68 @@ impl From<&CsrMatrix> for SlicedMatrix {
     }
 }
 
+impl PartialEq for SlicedMatrix {
+    /// The same matrix in the same layout (scratch not compared).
+    fn eq(&self, o: &Self) -> bool {
+        (
+            self.n,
+            &self.slice_start,
+            &self.row_len,
+            &self.col,
+            &self.val,
+            self.ncols,
+        ) == (o.n, &o.slice_start, &o.row_len, &o.col, &o.val, o.ncols)
+    }
+}
+
+impl SparseRows for SlicedMatrix {
+    fn n(&self) -> usize {
+        self.n
+    }
+
+    #[inline(always)]
+    fn row(&self, i: usize) -> Row<'_> {
+        let base = self.slice_start[i / SLICE] + i % SLICE;
+        Row::new(
+            &self.col[base..],
+            &self.val[base..],
+            SLICE,
+            self.row_len[i] as usize,
+        )
+    }
+}
+
 impl SlicedMatrix {
+    /// Number of entries (padding not counted).
+    pub fn nnz(&self) -> usize {
+        self.row_len.iter().map(|&l| l as usize).sum()
+    }
+
+    /// Build rows `0..n` straight into slices: `fill(state, i, cols, vals)` appends row i's
+    /// entries (ascending columns), as [`RowBuilder::build_with`] takes them. The same
+    /// matrix, to the bit, as building it in CSR and [`SlicedMatrix::assign`]ing that.
+    pub fn build_rows<S: Default + Send + Sync>(
+        &mut self,
+        builder: &mut RowBuilder<S, f64>,
+        n: usize,
+        fill: impl Fn(&mut S, usize, &mut Vec<u32>, &mut Vec<f64>) + Sync,
+    ) {
+        let mut sink = SliceSink {
+            m: self,
+            len: 0,
+            offsets: Vec::new(),
+        };
+        std::mem::swap(&mut sink.offsets, &mut sink.m.offsets);
+        builder.build_into(n, fill, &mut sink);
+        std::mem::swap(&mut sink.offsets, &mut sink.m.offsets);
+    }
+
     /// Become `a` in slices (the buffers reused). A padding entry is a zero in a column the
     /// slice already reads (the row's last, or the slice's first), so it adds only zero.
     pub fn assign(&mut self, a: &CsrMatrix) {
         self.n = a.n;
+        self.row_len.clear();
+        self.row_len.extend((0..a.n).map(|i| a.row_len(i) as u32));
         let slices = a.n.div_ceil(SLICE);
         // each slice's entries (its longest row, SLICE times), then their offsets
         self.slice_start.resize(slices + 1, 0);
@@ -259,6 +451,51 @@ mod tests {
             a.row_start.push(a.col.len());
         }
         a
+    }
+
+    /// Rows built straight into slices are the slices of the same rows built in CSR, for one
+    /// and two threads, over several rounds, after a larger build (buffers reused); and the
+    /// rows read back from the slices are the CSR rows.
+    #[test]
+    fn rows_built_into_slices_equal_the_slices_of_the_csr_rows() {
+        let fill = |i: usize, c: &mut Vec<u32>, v: &mut Vec<f64>| {
+            for k in 0..(i * 7) % 13 {
+                c.push((i + 3 * k) as u32);
+                v.push(i as f64 - 0.25 * k as f64);
+            }
+        };
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("a thread pool");
+            pool.install(|| {
+                let (mut builder, mut sliced) =
+                    (RowBuilder::<()>::default(), SlicedMatrix::default());
+                for n in [70 * CHUNK + 5, 37 * CHUNK + 3, 2, 0] {
+                    let mut a = CsrMatrix {
+                        n,
+                        ..Default::default()
+                    };
+                    RowBuilder::<()>::default().build(
+                        n,
+                        fill,
+                        &mut a.row_start,
+                        &mut a.col,
+                        &mut a.val,
+                    );
+                    sliced.build_rows(&mut builder, n, |_, i, c, v| fill(i, c, v));
+                    assert!(
+                        sliced == SlicedMatrix::from(&a),
+                        "{n} rows, {threads} threads"
+                    );
+                    let mut back = CsrMatrix::default();
+                    sliced.to_csr(&mut back);
+                    assert_eq!(back, a);
+                    assert_eq!(sliced.nnz(), a.nnz());
+                }
+            });
+        }
     }
 
     #[test]

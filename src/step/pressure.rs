@@ -19,7 +19,7 @@
 //! divergence then sums over fluid only.
 
 use crate::dim;
-use crate::linsolve::{CsrMatrix, SolveReport, Solver, SolverError};
+use crate::linsolve::{SlicedMatrix, SolveReport, Solver, SolverError, SparseRows};
 use crate::method::{MethodParams, WallPressure};
 use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
@@ -37,7 +37,8 @@ pub struct PressureSystem {
     pub unknown: Vec<u32>,
     /// Particle of each unknown.
     pub particle: Vec<u32>,
-    pub matrix: CsrMatrix,
+    /// The matrix, assembled straight into the sliced form the solver multiplies by.
+    pub matrix: SlicedMatrix,
     pub rhs: Vec<f64>,
     pub x: Vec<f64>,
     rows: RowBuilder,
@@ -199,16 +200,13 @@ impl PressureSystem {
         let coef = ops.lap_coefficient();
         let diag_extra = inp.rho * method.compressibility / (inp.dt * inp.dt);
         let (unknown, particle) = (&self.unknown, &self.particle);
-        let m = &mut self.matrix;
-        m.n = particle.len();
         self.reached.0.truncate(particle.len());
         self.reached
             .0
             .resize_with(particle.len(), AtomicBool::default);
         let reached = &self.reached.0;
-        self.rows.build(
-            particle.len(),
-            |u, cols, vals| {
+        self.matrix
+            .build_rows(&mut self.rows, particle.len(), |_, u, cols, vals| {
                 let i = particle[u] as usize;
                 let mut diag = if p.kind[i].is_solid() {
                     0.0
@@ -247,11 +245,7 @@ impl PressureSystem {
                 };
                 vals[slot] = diag;
                 reached[u].store(anchor, Ordering::Relaxed);
-            },
-            &mut m.row_start,
-            &mut m.col,
-            &mut m.val,
-        );
+            });
         let (rho, dt, gamma) = (inp.rho, inp.dt, method.gamma);
         let relax = method.pnd_relaxation;
         let n0 = ops.n0();
@@ -355,8 +349,8 @@ impl PressureSystem {
         while head < self.queue.len() {
             let u = self.queue[head] as usize;
             head += 1;
-            for q in m.row_start[u]..m.row_start[u + 1] {
-                let v = m.col[q] as usize;
+            for (v, _) in m.row(u) {
+                let v = v as usize;
                 let seen = reached[v].get_mut();
                 if !*seen {
                     *seen = true;
@@ -448,7 +442,7 @@ mod tests {
         }
         // the column's 36 unknowns remain (only the 8 of the two rows under the surface have a
         // surface neighbour: without the search the other 28 would be set to the surface)
-        assert_eq!(sys.matrix.n, 36);
+        assert_eq!(sys.matrix.n(), 36);
     }
 
     #[test]

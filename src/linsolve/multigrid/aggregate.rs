@@ -4,20 +4,20 @@
 //! none (its row of the tentative prolongator is zero).
 
 use super::strength::is_strong;
-use crate::linsolve::CsrMatrix;
+use crate::linsolve::SparseRows;
 
 pub const NONE: u32 = u32::MAX;
 
 /// Aggregate of each point of `a` (or `NONE`) into `agg`; returns the number of aggregates.
 /// `seed` is scratch.
 pub fn aggregate(
-    a: &CsrMatrix,
+    a: &impl SparseRows,
     diag: &[f64],
     theta: f64,
     agg: &mut Vec<u32>,
     seed: &mut Vec<u32>,
 ) -> usize {
-    let n = a.n;
+    let n = a.n();
     let theta2 = theta * theta;
     agg.clear();
     agg.resize(n, NONE);
@@ -27,13 +27,13 @@ pub fn aggregate(
         if agg[i] != NONE {
             continue;
         }
-        let row = a.row_start[i]..a.row_start[i + 1];
+        let row = a.row(i);
         let mut strong = 0;
         let mut free = true;
-        for p in row.clone() {
-            if is_strong(a, diag, theta2, i, p) {
+        for e in row {
+            if is_strong(diag, theta2, i, e) {
                 strong += 1;
-                if agg[a.col[p] as usize] != NONE {
+                if agg[e.0 as usize] != NONE {
                     free = false;
                     break;
                 }
@@ -43,9 +43,9 @@ pub fn aggregate(
             continue;
         }
         agg[i] = count;
-        for p in row {
-            if is_strong(a, diag, theta2, i, p) {
-                agg[a.col[p] as usize] = count;
+        for e in row {
+            if is_strong(diag, theta2, i, e) {
+                agg[e.0 as usize] = count;
             }
         }
         count += 1;
@@ -58,10 +58,10 @@ pub fn aggregate(
             continue;
         }
         let mut best = (0.0, NONE);
-        for p in a.row_start[i]..a.row_start[i + 1] {
-            let g = seed[a.col[p] as usize];
-            if g != NONE && is_strong(a, diag, theta2, i, p) && a.val[p].abs() > best.0 {
-                best = (a.val[p].abs(), g);
+        for e in a.row(i) {
+            let g = seed[e.0 as usize];
+            if g != NONE && is_strong(diag, theta2, i, e) && e.1.abs() > best.0 {
+                best = (e.1.abs(), g);
             }
         }
         agg[i] = best.1;
@@ -72,14 +72,14 @@ pub fn aggregate(
         if agg[i] != NONE {
             continue;
         }
-        let row = a.row_start[i]..a.row_start[i + 1];
-        if !row.clone().any(|p| is_strong(a, diag, theta2, i, p)) {
+        let row = a.row(i);
+        if !row.into_iter().any(|e| is_strong(diag, theta2, i, e)) {
             continue;
         }
         agg[i] = count;
-        for p in row {
-            let j = a.col[p] as usize;
-            if agg[j] == NONE && is_strong(a, diag, theta2, i, p) {
+        for e in row {
+            let j = e.0 as usize;
+            if agg[j] == NONE && is_strong(diag, theta2, i, e) {
                 agg[j] = count;
             }
         }

@@ -1,7 +1,7 @@
 //! Row-parallel assembly of a CSR matrix: every row is computed on its own, its entries summed
 //! in the row's own fixed order, so the result does not depend on the number of threads.
 
-use crate::linsolve::CsrMatrix;
+use crate::linsolve::{CsrMatrix, SparseRows};
 use crate::rows::RowBuilder;
 
 const NONE: u32 = u32::MAX;
@@ -103,15 +103,15 @@ pub fn transpose(a: &CsrMatrix, ncols: usize, out: &mut CsrMatrix) {
 
 /// `out = a b` (`b` has `ncols` columns), row-parallel.
 pub fn multiply(
-    a: &CsrMatrix,
+    a: &impl SparseRows,
     b: &CsrMatrix,
     ncols: usize,
     pieces: &mut Pieces,
     out: &mut CsrMatrix,
 ) {
-    assemble(a.n, ncols, pieces, out, |i, acc| {
-        for p in a.row_start[i]..a.row_start[i + 1] {
-            let (k, v) = (a.col[p] as usize, a.val[p]);
+    assemble(a.n(), ncols, pieces, out, |i, acc| {
+        for (k, v) in a.row(i) {
+            let k = k as usize;
             for q in b.row_start[k]..b.row_start[k + 1] {
                 acc.add(b.col[q], v * b.val[q]);
             }

@@ -14,7 +14,7 @@
 
 use super::cycle::{CoarseSolve, Level, add_prolongation, vcycle};
 use super::smoother::Chebyshev;
-use crate::linsolve::{CsrMatrix, RowProducts, SlicedMatrix};
+use crate::linsolve::{RowProducts, SlicedMatrix, SparseRows};
 use rayon::prelude::*;
 
 const CHUNK: usize = 512;
@@ -36,11 +36,11 @@ pub struct CarriedFine {
 impl CarriedFine {
     /// Set up for `a` (its diagonal `diag`, positive); `map[u]` is the hierarchy's unknown of
     /// current unknown u (`NONE` if none; an empty map: the same unknowns).
-    pub fn setup(&mut self, a: &CsrMatrix, diag: &[f64], degree: usize, map: &[u32]) {
+    pub fn setup(&mut self, a: &impl SparseRows, diag: &[f64], degree: usize, map: &[u32]) {
         self.smoother.setup(a, diag, degree);
         self.rows.clear();
         if !map.is_empty() {
-            (0..a.n)
+            (0..a.n())
                 .into_par_iter()
                 .with_min_len(CHUNK)
                 .map(|u| {
@@ -49,10 +49,10 @@ impl CarriedFine {
                     }
                     // the strongest coupling, the first in column order among equals
                     let mut best = (0.0, NONE);
-                    for q in a.row_start[u]..a.row_start[u + 1] {
-                        let o = map[a.col[q] as usize];
-                        if o != NONE && a.val[q].abs() > best.0 {
-                            best = (a.val[q].abs(), o);
+                    for (j, v) in a.row(u) {
+                        let o = map[j as usize];
+                        if o != NONE && v.abs() > best.0 {
+                            best = (v.abs(), o);
                         }
                     }
                     best.1
@@ -60,7 +60,7 @@ impl CarriedFine {
                 .collect_into_vec(&mut self.rows);
         }
         self.res.clear();
-        self.res.resize(a.n, 0.0);
+        self.res.resize(a.n(), 0.0);
     }
 
     /// `x = M b` for the current matrix `a`, `levels` the hierarchy.

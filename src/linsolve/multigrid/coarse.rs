@@ -1,7 +1,7 @@
 //! Exact solve on the coarsest level: the level's matrix as a dense lower triangle, factored
 //! by faer's Cholesky (sequential: the same bits for any thread count).
 
-use crate::linsolve::{CsrMatrix, SolverError};
+use crate::linsolve::{SolverError, SparseRows};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt;
 use faer::{MatMut, MatRef, Par};
@@ -15,17 +15,17 @@ pub struct DenseCholesky {
 
 impl DenseCholesky {
     /// Factor `a` (symmetric positive definite).
-    pub fn factor(&mut self, a: &CsrMatrix) -> Result<(), SolverError> {
-        let n = a.n;
+    pub fn factor(&mut self, a: &impl SparseRows) -> Result<(), SolverError> {
+        let n = a.n();
         self.n = n;
         self.l.clear();
         self.l.resize(n * n, 0.0);
         for i in 0..n {
-            for p in a.row_start[i]..a.row_start[i + 1] {
-                let j = a.col[p] as usize;
+            for (j, v) in a.row(i) {
+                let j = j as usize;
                 if j <= i {
                     // row i, column j of the lower triangle
-                    self.l[j * n + i] = a.val[p];
+                    self.l[j * n + i] = v;
                 }
             }
         }

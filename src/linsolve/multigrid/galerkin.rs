@@ -2,11 +2,11 @@
 //! its own in parallel, its sums in the fixed order of the rows of R and A P.
 
 use super::assemble::{Pieces, multiply};
-use crate::linsolve::CsrMatrix;
+use crate::linsolve::{CsrMatrix, SparseRows};
 
 /// `ac = r a p`, `ap` scratch; `p` has `ncoarse` columns.
 pub fn galerkin(
-    a: &CsrMatrix,
+    a: &impl SparseRows,
     p: &CsrMatrix,
     r: &CsrMatrix,
     ncoarse: usize,

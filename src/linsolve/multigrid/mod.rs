@@ -1,4 +1,4 @@
-//! Smoothed-aggregation algebraic multigrid on our own CSR matrices, built in parallel,
+//! Smoothed-aggregation algebraic multigrid on our own sparse matrices, built in parallel,
 //! applied as one symmetric V-cycle that preconditions CG (`cg-sa`); the hierarchy may be
 //! carried over later systems (`carry.rs`), the matrix it was built for kept with it.
 //!
@@ -20,7 +20,8 @@ mod strength;
 
 use super::carry::{Carry, Reuse};
 use super::cg::Preconditioner;
-use super::{CsrMatrix, SlicedMatrix, SolverError};
+use super::csr::Row;
+use super::{CsrMatrix, SlicedMatrix, SolverError, SparseRows};
 use crate::method::SolverParams;
 use assemble::Pieces;
 use carried::CarriedFine;
@@ -111,24 +112,43 @@ impl std::fmt::Debug for SmoothedAggregation {
     }
 }
 
+/// A level's matrix in the set-up: the finest as the solve gives it, or a coarse one.
+enum LevelMatrix<'a, M> {
+    Finest(&'a M),
+    Coarse(&'a CsrMatrix),
+}
+
+impl<M: SparseRows> SparseRows for LevelMatrix<'_, M> {
+    fn n(&self) -> usize {
+        match self {
+            Self::Finest(a) => a.n(),
+            Self::Coarse(a) => a.n,
+        }
+    }
+
+    #[inline]
+    fn row(&self, i: usize) -> Row<'_> {
+        match self {
+            Self::Finest(a) => a.row(i),
+            Self::Coarse(a) => a.row(i),
+        }
+    }
+}
+
 /// The diagonal of `a` into `d`; an error unless every entry is positive and finite.
-fn positive_diagonal(a: &CsrMatrix, d: &mut Vec<f64>) -> Result<(), SolverError> {
+fn positive_diagonal(a: &impl SparseRows, d: &mut Vec<f64>) -> Result<(), SolverError> {
     d.clear();
-    d.resize(a.n, 0.0);
+    d.resize(a.n(), 0.0);
     d.par_iter_mut()
         .enumerate()
         .with_min_len(1024)
-        .for_each(|(i, di)| {
-            let row = &a.col[a.row_start[i]..a.row_start[i + 1]];
-            if let Ok(q) = row.binary_search(&(i as u32)) {
-                *di = a.val[a.row_start[i] + q];
-            }
-        });
+        .for_each(|(i, di)| *di = a.diagonal_entry(i));
     match d.iter().position(|v| !(*v > 0.0 && v.is_finite())) {
         None => Ok(()),
         Some(i) => Err(SolverError::NotPositiveDefinite(format!(
             "multigrid: diagonal entry {} of row {i} ({} unknowns)",
-            d[i], a.n
+            d[i],
+            a.n()
         ))),
     }
 }
@@ -149,13 +169,13 @@ impl SmoothedAggregation {
     /// to it, as `reuse` says; true if it built one.
     pub fn prepare(
         &mut self,
-        a: &CsrMatrix,
+        a: &impl SparseRows,
         ids: &[u32],
         s: &SaSettings,
         reuse: Reuse,
     ) -> Result<bool, SolverError> {
         // without the particles' identities (`ids` not one per unknown) nothing is carried
-        if ids.len() == a.n && !self.builds_next(reuse) {
+        if ids.len() == a.n() && !self.builds_next(reuse) {
             let clock = Instant::now();
             self.carry.carry(ids);
             positive_diagonal(a, &mut self.diag)?;
@@ -170,9 +190,9 @@ impl SmoothedAggregation {
     }
 
     /// Build the hierarchy of `a` (symmetric positive definite).
-    pub fn build(&mut self, a: &CsrMatrix, s: &SaSettings) -> Result<(), SolverError> {
+    pub fn build<M: SparseRows>(&mut self, a: &M, s: &SaSettings) -> Result<(), SolverError> {
         self.sizes.clear();
-        self.sizes.push(a.n);
+        self.sizes.push(a.n());
         self.used = 0;
         let mut clock = Instant::now();
         let mut lap = |t: &mut f64| {
@@ -185,13 +205,16 @@ impl SmoothedAggregation {
                 self.levels.push(Level::default());
             }
             let (done, rest) = self.levels.split_at_mut(self.used);
-            let cur = done.last().map_or(a, |l| &l.ac);
+            let cur = done
+                .last()
+                .map_or(LevelMatrix::Finest(a), |l| LevelMatrix::Coarse(&l.ac));
+            let cur = &cur;
             positive_diagonal(cur, &mut self.diag)?;
-            if cur.n <= s.coarse_size.max(1) || self.used >= MAX_LEVELS {
+            if cur.n() <= s.coarse_size.max(1) || self.used >= MAX_LEVELS {
                 break;
             }
             let nc = aggregate::aggregate(cur, &self.diag, s.theta, &mut self.agg, &mut self.seed);
-            if nc == 0 || nc as f64 > STALL * cur.n as f64 {
+            if nc == 0 || nc as f64 > STALL * cur.n() as f64 {
                 break;
             }
             let lv = &mut rest[0];
@@ -218,7 +241,7 @@ impl SmoothedAggregation {
                 &mut self.ap,
                 &mut lv.ac,
             );
-            lv.size_vectors(cur.n, nc);
+            lv.size_vectors(cur.n(), nc);
             lv.slice();
             lap(&mut self.timing.galerkin_s);
             self.used += 1;
@@ -226,8 +249,10 @@ impl SmoothedAggregation {
         }
         lap(&mut self.timing.aggregate_s);
         // the coarsest level: `self.diag` is its diagonal
-        let cur = self.levels[..self.used].last().map_or(a, |l| &l.ac);
-        setup_coarsest(cur, &self.diag, &mut self.coarse)?;
+        let cur = self.levels[..self.used]
+            .last()
+            .map_or(LevelMatrix::Finest(a), |l| LevelMatrix::Coarse(&l.ac));
+        setup_coarsest(&cur, &self.diag, &mut self.coarse)?;
         lap(&mut self.timing.coarse_s);
         self.builds += 1;
         Ok(())
@@ -244,11 +269,11 @@ impl SmoothedAggregation {
 /// The solve of the coarsest level `a` (diagonal `diag`): an exact dense Cholesky, or a
 /// Chebyshev polynomial where coarsening stalled above `DENSE_MAX` unknowns.
 fn setup_coarsest(
-    a: &CsrMatrix,
+    a: &impl SparseRows,
     diag: &[f64],
     coarse: &mut CoarseSolve,
 ) -> Result<(), SolverError> {
-    if a.n <= DENSE_MAX {
+    if a.n() <= DENSE_MAX {
         if !matches!(coarse, CoarseSolve::Dense(_)) {
             *coarse = CoarseSolve::Dense(DenseCholesky::default());
         }

@@ -6,7 +6,7 @@
 use super::aggregate::NONE;
 use super::assemble::{Pieces, assemble, transpose};
 use super::strength::is_strong;
-use crate::linsolve::CsrMatrix;
+use crate::linsolve::{CsrMatrix, SparseRows};
 use rayon::prelude::*;
 
 /// Rows per task of the parallel per-row passes.
@@ -16,7 +16,7 @@ const CHUNK: usize = 512;
 /// scratch (the filtered diagonal D_F).
 #[allow(clippy::too_many_arguments)]
 pub fn smoothed_prolongator(
-    a: &CsrMatrix,
+    a: &impl SparseRows,
     diag: &[f64],
     theta: f64,
     agg: &[u32],
@@ -27,7 +27,7 @@ pub fn smoothed_prolongator(
     r: &mut CsrMatrix,
 ) {
     let theta2 = theta * theta;
-    let n = a.n;
+    let n = a.n();
     filtered.clear();
     filtered.resize(n, 0.0);
     // D_F (weak connections lumped; the unfiltered diagonal where that is not positive) and
@@ -41,14 +41,14 @@ pub fn smoothed_prolongator(
                 let i = blk * CHUNK + k;
                 let mut d = diag[i];
                 let mut strong = 0.0;
-                for q in a.row_start[i]..a.row_start[i + 1] {
-                    if a.col[q] as usize == i {
+                for e in a.row(i) {
+                    if e.0 as usize == i {
                         continue;
                     }
-                    if is_strong(a, diag, theta2, i, q) {
-                        strong += a.val[q].abs();
+                    if is_strong(diag, theta2, i, e) {
+                        strong += e.1.abs();
                     } else {
-                        d += a.val[q];
+                        d += e.1;
                     }
                 }
                 if d <= 0.0 {
@@ -64,16 +64,16 @@ pub fn smoothed_prolongator(
     let filtered = &*filtered;
     assemble(n, ncoarse, pieces, p, |i, acc| {
         let w = omega / filtered[i];
-        for q in a.row_start[i]..a.row_start[i + 1] {
-            let j = a.col[q] as usize;
+        for e in a.row(i) {
+            let j = e.0 as usize;
             let g = agg[j];
             if g == NONE {
                 continue;
             }
             if j == i {
                 acc.add(g, 1.0 - omega);
-            } else if is_strong(a, diag, theta2, i, q) {
-                acc.add(g, -w * a.val[q]);
+            } else if is_strong(diag, theta2, i, e) {
+                acc.add(g, -w * e.1);
             }
         }
     });

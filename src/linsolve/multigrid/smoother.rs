@@ -4,7 +4,7 @@
 //! norm). The operator p(D^-1 A) D^-1 is symmetric positive definite, so the same smoothing
 //! before and after the coarse correction makes the V-cycle symmetric; every pass is per row.
 
-use crate::linsolve::{CsrMatrix, RowProducts};
+use crate::linsolve::{RowProducts, SparseRows};
 use rayon::prelude::*;
 
 /// Rows per task.
@@ -25,25 +25,22 @@ pub struct Chebyshev {
 
 impl Chebyshev {
     /// Set up for `a` with diagonal `diag` (checked positive by the caller).
-    pub fn setup(&mut self, a: &CsrMatrix, diag: &[f64], degree: usize) {
+    pub fn setup(&mut self, a: &impl SparseRows, diag: &[f64], degree: usize) {
         self.degree = degree.max(1);
         self.inv_diag.clear();
         self.inv_diag.extend(diag.iter().map(|d| 1.0 / d));
         let inv = &self.inv_diag;
-        self.lambda_max = (0..a.n)
+        self.lambda_max = (0..a.n())
             .into_par_iter()
             .with_min_len(CHUNK)
             .map(|i| {
-                let s: f64 = a.val[a.row_start[i]..a.row_start[i + 1]]
-                    .iter()
-                    .map(|v| v.abs())
-                    .sum();
+                let s: f64 = a.row(i).into_iter().map(|(_, v)| v.abs()).sum();
                 s * inv[i]
             })
             .reduce(|| 0.0, f64::max);
         for v in [&mut self.res, &mut self.d, &mut self.d2] {
             v.clear();
-            v.resize(a.n, 0.0);
+            v.resize(a.n(), 0.0);
         }
     }
 

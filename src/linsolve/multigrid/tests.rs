@@ -146,7 +146,7 @@ fn iterations_grow_little_with_the_grid() {
         let b = vec![1.0; a.n];
         let mut x = vec![0.0; a.n];
         let rep = crate::linsolve::Solver::default()
-            .solve(&params(), &a, &b, &mut x, &[])
+            .solve(&params(), &SlicedMatrix::from(&a), &b, &mut x, &[])
             .expect("CG converges");
         its.push(rep.iterations);
     }
@@ -168,7 +168,7 @@ fn one_and_two_threads_give_the_same_bits() {
         pool.install(|| {
             let mut x = vec![0.0; a.n];
             crate::linsolve::Solver::default()
-                .solve(&params(), &a, &b, &mut x, &[])
+                .solve(&params(), &SlicedMatrix::from(&a), &b, &mut x, &[])
                 .expect("CG converges");
             x.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
         })
@@ -265,12 +265,12 @@ fn a_carried_hierarchy_preconditions_a_later_system() {
     let mut solver = crate::linsolve::Solver::default();
     let mut x = vec![0.0; a.n];
     solver
-        .solve(&p, &a, &noise(a.n, 5), &mut x, &ids)
+        .solve(&p, &SlicedMatrix::from(&a), &noise(a.n, 5), &mut x, &ids)
         .expect("CG converges");
     let b2 = noise(a2.n, 6);
     let mut x2 = vec![0.0; a2.n];
     let carried = solver
-        .solve(&p, &a2, &b2, &mut x2, &ids2)
+        .solve(&p, &SlicedMatrix::from(&a2), &b2, &mut x2, &ids2)
         .expect("CG converges with the carried hierarchy");
     assert_eq!(solver.sa.builds, 1, "the hierarchy was carried");
     assert!(carried.residual <= 1e-8);
@@ -290,7 +290,7 @@ fn a_carried_hierarchy_preconditions_a_later_system() {
     // for the new system (14 against 11 here; 24 if the new unknowns had no coarse correction)
     let mut xf = vec![0.0; a2.n];
     let own = crate::linsolve::Solver::default()
-        .solve(&p, &a2, &b2, &mut xf, &ids2)
+        .solve(&p, &SlicedMatrix::from(&a2), &b2, &mut xf, &ids2)
         .expect("CG converges");
     assert!(
         2 * carried.iterations <= 3 * own.iterations,
@@ -325,7 +325,9 @@ fn the_hierarchy_is_rebuilt_after_max_reuse_solves_or_when_iterations_grow() {
         let mut solver = crate::linsolve::Solver::default();
         for _ in 0..n {
             let mut x = vec![0.0; a.n];
-            solver.solve(p, &a, &b, &mut x, &ids).expect("CG converges");
+            solver
+                .solve(p, &SlicedMatrix::from(&a), &b, &mut x, &ids)
+                .expect("CG converges");
         }
         solver.sa.builds
     };
@@ -343,7 +345,7 @@ fn the_hierarchy_is_rebuilt_after_max_reuse_solves_or_when_iterations_grow() {
     for _ in 0..3 {
         let mut x = vec![0.0; a.n];
         solver
-            .solve(&p(10, 1.5), &a, &b, &mut x, &[])
+            .solve(&p(10, 1.5), &SlicedMatrix::from(&a), &b, &mut x, &[])
             .expect("CG converges");
     }
     assert_eq!(solver.sa.builds, 3);
