@@ -4,7 +4,10 @@
 //! with AVX2 one gather of the four x entries). Each row is summed in column order from zero,
 //! its padding (zeros) last: the sums of the CSR product, to the last bit.
 //!
-//! Built once for each matrix (O(nnz)); a solve multiplies by it some 80 times.
+//! The pressure matrix is assembled straight into this form (its only form); each row's length
+//! is kept, so the multigrid set-up reads its rows too ([`SparseRows`]). A coarse level's CSR
+//! matrix is copied into it once a hierarchy build (O(nnz)); a solve multiplies by it some 80
+//! times.
 
 use super::CsrMatrix;
 use super::csr::{Row, SparseRows};
