@@ -213,6 +213,16 @@ pub trait SparseRows: Sync {
             .map_or(0.0, |(_, v)| v)
     }
 
+    /// Row i times x, summed in column order from zero (the bits of [`CsrMatrix::row_dot`]).
+    #[inline]
+    fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
+        let mut s = 0.0;
+        for (c, v) in self.row(i) {
+            s += v * x[c as usize];
+        }
+        s
+    }
+
     /// A copy in CSR form, into `out` (its buffers reused).
     fn to_csr(&self, out: &mut CsrMatrix) {
         let n = self.n();

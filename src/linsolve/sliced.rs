@@ -265,6 +265,71 @@ impl SlicedMatrix {
         std::mem::swap(&mut sink.offsets, &mut sink.m.offsets);
     }
 
+    /// Become the transpose of `a` (`ncols` columns): the same matrix, to the bit, as
+    /// [`SlicedMatrix::assign`] of its CSR transpose (each row's entries in the order of `a`'s
+    /// rows). Serial, O(nnz).
+    pub fn transpose_of(&mut self, a: &impl SparseRows, ncols: usize) {
+        let n = ncols;
+        self.n = n;
+        self.row_len.clear();
+        self.row_len.resize(n, 0);
+        let mut max_col = None;
+        for i in 0..a.n() {
+            for (j, _) in a.row(i) {
+                self.row_len[j as usize] += 1;
+                max_col = Some(i);
+            }
+        }
+        let slices = n.div_ceil(SLICE);
+        self.slice_start.clear();
+        self.slice_start.resize(slices + 1, 0);
+        for s in 0..slices {
+            let rows = &self.row_len[s * SLICE..(s * SLICE + SLICE).min(n)];
+            let width = rows.iter().max().copied().unwrap_or(0) as usize;
+            self.slice_start[s + 1] = self.slice_start[s] + SLICE * width;
+        }
+        let total = self.slice_start[slices];
+        self.col.clear();
+        self.col.resize(total, 0);
+        self.val.clear();
+        self.val.resize(total, 0.0);
+        // the entries, each row's in the order of a's rows
+        let next = &mut self.offsets;
+        next.clear();
+        next.resize(n, 0);
+        for i in 0..a.n() {
+            for (j, v) in a.row(i) {
+                let j = j as usize;
+                let q = self.slice_start[j / SLICE] + next[j] * SLICE + j % SLICE;
+                next[j] += 1;
+                self.col[q] = i as u32;
+                self.val[q] = v;
+            }
+        }
+        // the padding, as `fill_slices` lays it
+        for s in 0..slices {
+            let (top, end) = (s * SLICE, (s * SLICE + SLICE).min(n));
+            let base = self.slice_start[s];
+            let width = (self.slice_start[s + 1] - base) / SLICE;
+            let any = (top..end)
+                .find(|&i| self.row_len[i] > 0)
+                .map_or(0, |i| self.col[base + i - top]);
+            for r in 0..SLICE {
+                let i = top + r;
+                let len = if i < end { self.row_len[i] as usize } else { 0 };
+                let pad = if len > 0 {
+                    self.col[base + (len - 1) * SLICE + r]
+                } else {
+                    any
+                };
+                for k in len..width {
+                    self.col[base + k * SLICE + r] = pad;
+                }
+            }
+        }
+        self.ncols = max_col.map_or(0, |i| i + 1);
+    }
+
     /// Become `a` in slices (the buffers reused). A padding entry is a zero in a column the
     /// slice already reads (the row's last, or the slice's first), so it adds only zero.
     pub fn assign(&mut self, a: &CsrMatrix) {
@@ -498,6 +563,33 @@ mod tests {
                     assert_eq!(sliced.nnz(), a.nnz());
                 }
             });
+        }
+    }
+
+    /// The sliced transpose is the slices of the CSR transpose, padding included.
+    #[test]
+    fn transpose_in_slices_equals_the_slices_of_the_csr_transpose() {
+        for (n, ncols) in [(3001, 700), (700, 3001), (3, 5), (0, 4), (9, 1)] {
+            let a = random(n, ncols, 777 + n as u64);
+            let mut t = CsrMatrix {
+                n: ncols,
+                row_start: vec![0],
+                ..Default::default()
+            };
+            for j in 0..ncols as u32 {
+                for i in 0..n {
+                    for (c, v) in a.row(i) {
+                        if c == j {
+                            t.col.push(i as u32);
+                            t.val.push(v);
+                        }
+                    }
+                }
+                t.row_start.push(t.col.len());
+            }
+            let mut s = SlicedMatrix::default();
+            s.transpose_of(&a, ncols);
+            assert!(s == SlicedMatrix::from(&t), "{n} x {ncols}");
         }
     }
 

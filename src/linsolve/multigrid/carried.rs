@@ -79,22 +79,22 @@ impl CarriedFine {
         a.residual(b, x, &mut self.res);
         let rows = &self.rows;
         if rows.is_empty() {
-            lv.r_sliced.mul(&self.res, &mut lv.bc);
+            lv.r.mul(&self.res, &mut lv.bc);
         } else {
             // the transpose of the prolongation below (a row shared by several unknowns sums)
             self.res_old.clear();
-            self.res_old.resize(lv.p.n, 0.0);
+            self.res_old.resize(lv.p.n(), 0.0);
             for (u, &o) in rows.iter().enumerate() {
                 if o != NONE {
                     self.res_old[o as usize] += self.res[u];
                 }
             }
-            lv.r_sliced.mul(&self.res_old, &mut lv.bc);
+            lv.r.mul(&self.res_old, &mut lv.bc);
         }
-        vcycle(&lv.ac_sliced, &lv.bc, &mut lv.xc, rest, coarse);
+        vcycle(&lv.ac, &lv.bc, &mut lv.xc, rest, coarse);
         let (p, xc) = (&lv.p, &lv.xc);
         if rows.is_empty() {
-            add_prolongation(&lv.p_sliced, xc, x, &mut self.res);
+            add_prolongation(&lv.p, xc, x, &mut self.res);
         } else {
             x.par_chunks_mut(CHUNK).enumerate().for_each(|(blk, c)| {
                 for (k, xk) in c.iter_mut().enumerate() {

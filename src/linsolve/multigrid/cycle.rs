@@ -4,7 +4,7 @@
 
 use super::coarse::DenseCholesky;
 use super::smoother::Chebyshev;
-use crate::linsolve::{CsrMatrix, RowProducts, SlicedMatrix};
+use crate::linsolve::{RowProducts, SlicedMatrix};
 use rayon::prelude::*;
 
 const CHUNK: usize = 512;
@@ -30,15 +30,12 @@ impl Default for CoarseSolve {
 #[derive(Debug, Clone, Default)]
 pub struct Level {
     pub smoother: Chebyshev,
-    /// Prolongation (this level's unknowns x the next level's) and restriction R = P^T.
-    pub p: CsrMatrix,
-    pub r: CsrMatrix,
+    /// Prolongation (this level's unknowns x the next level's) and restriction R = P^T, in
+    /// slices (their only form: the set-up reads their rows, the cycle multiplies by them).
+    pub p: SlicedMatrix,
+    pub r: SlicedMatrix,
     /// The Galerkin matrix of the next level.
-    pub ac: CsrMatrix,
-    /// P, R and the next level's matrix in slices, for the products of the cycle.
-    pub p_sliced: SlicedMatrix,
-    pub r_sliced: SlicedMatrix,
-    pub ac_sliced: SlicedMatrix,
+    pub ac: SlicedMatrix,
     /// Residual on this level; right-hand side and solution on the next.
     pub res: Vec<f64>,
     pub bc: Vec<f64>,
@@ -46,13 +43,6 @@ pub struct Level {
 }
 
 impl Level {
-    /// The sliced copies of P, R and the next level's matrix, once these are built.
-    pub fn slice(&mut self) {
-        self.p_sliced.assign(&self.p);
-        self.r_sliced.assign(&self.r);
-        self.ac_sliced.assign(&self.ac);
-    }
-
     pub fn size_vectors(&mut self, n: usize, ncoarse: usize) {
         self.res.clear();
         self.res.resize(n, 0.0);
@@ -80,10 +70,10 @@ pub fn vcycle(
     };
     lv.smoother.smooth(a, b, x, true);
     a.residual(b, x, &mut lv.res);
-    lv.r_sliced.mul(&lv.res, &mut lv.bc);
-    vcycle(&lv.ac_sliced, &lv.bc, &mut lv.xc, rest, coarse);
+    lv.r.mul(&lv.res, &mut lv.bc);
+    vcycle(&lv.ac, &lv.bc, &mut lv.xc, rest, coarse);
     // the product in the residual's place (no longer needed)
-    add_prolongation(&lv.p_sliced, &lv.xc, x, &mut lv.res);
+    add_prolongation(&lv.p, &lv.xc, x, &mut lv.res);
     lv.smoother.smooth(a, b, x, false);
 }
 

@@ -2,17 +2,17 @@
 //! its own in parallel, its sums in the fixed order of the rows of R and A P.
 
 use super::assemble::{Pieces, multiply};
-use crate::linsolve::{CsrMatrix, SparseRows};
+use crate::linsolve::{SlicedMatrix, SparseRows};
 
 /// `ac = r a p`, `ap` scratch; `p` has `ncoarse` columns.
 pub fn galerkin(
     a: &impl SparseRows,
-    p: &CsrMatrix,
-    r: &CsrMatrix,
+    p: &SlicedMatrix,
+    r: &SlicedMatrix,
     ncoarse: usize,
     pieces: &mut Pieces,
-    ap: &mut CsrMatrix,
-    ac: &mut CsrMatrix,
+    ap: &mut SlicedMatrix,
+    ac: &mut SlicedMatrix,
 ) {
     multiply(a, p, ncoarse, pieces, ap);
     multiply(r, ap, ncoarse, pieces, ac);

@@ -21,7 +21,7 @@ mod strength;
 use super::carry::{Carry, Reuse};
 use super::cg::Preconditioner;
 use super::csr::Row;
-use super::{CsrMatrix, SlicedMatrix, SolverError, SparseRows};
+use super::{SlicedMatrix, SolverError, SparseRows};
 use crate::method::SolverParams;
 use assemble::Pieces;
 use carried::CarriedFine;
@@ -93,7 +93,7 @@ pub struct SmoothedAggregation {
     agg: Vec<u32>,
     seed: Vec<u32>,
     filtered: Vec<f64>,
-    ap: CsrMatrix,
+    ap: SlicedMatrix,
     pieces: Pieces,
     /// The finest level refreshed for the current matrix, when the hierarchy is carried.
     fine: CarriedFine,
@@ -115,14 +115,14 @@ impl std::fmt::Debug for SmoothedAggregation {
 /// A level's matrix in the set-up: the finest as the solve gives it, or a coarse one.
 enum LevelMatrix<'a, M> {
     Finest(&'a M),
-    Coarse(&'a CsrMatrix),
+    Coarse(&'a SlicedMatrix),
 }
 
 impl<M: SparseRows> SparseRows for LevelMatrix<'_, M> {
     fn n(&self) -> usize {
         match self {
             Self::Finest(a) => a.n(),
-            Self::Coarse(a) => a.n,
+            Self::Coarse(a) => a.n(),
         }
     }
 
@@ -242,7 +242,6 @@ impl SmoothedAggregation {
                 &mut lv.ac,
             );
             lv.size_vectors(cur.n(), nc);
-            lv.slice();
             lap(&mut self.timing.galerkin_s);
             self.used += 1;
             self.sizes.push(nc);

@@ -4,9 +4,9 @@
 //! Gershgorin. Row-parallel; the restriction is R = P^T.
 
 use super::aggregate::NONE;
-use super::assemble::{Pieces, assemble, transpose};
+use super::assemble::{Pieces, assemble};
 use super::strength::is_strong;
-use crate::linsolve::{CsrMatrix, SparseRows};
+use crate::linsolve::{SlicedMatrix, SparseRows};
 use rayon::prelude::*;
 
 /// Rows per task of the parallel per-row passes.
@@ -23,8 +23,8 @@ pub fn smoothed_prolongator(
     ncoarse: usize,
     filtered: &mut Vec<f64>,
     pieces: &mut Pieces,
-    p: &mut CsrMatrix,
-    r: &mut CsrMatrix,
+    p: &mut SlicedMatrix,
+    r: &mut SlicedMatrix,
 ) {
     let theta2 = theta * theta;
     let n = a.n();
@@ -77,5 +77,5 @@ pub fn smoothed_prolongator(
             }
         }
     });
-    transpose(p, ncoarse, r);
+    r.transpose_of(p, ncoarse);
 }

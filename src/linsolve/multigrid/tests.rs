@@ -4,7 +4,7 @@
 //! and is rebuilt on schedule.
 
 use super::*;
-use crate::linsolve::{CgWork, cholesky_solve, conjugate_gradient, det_dot};
+use crate::linsolve::{CgWork, CsrMatrix, cholesky_solve, conjugate_gradient, det_dot};
 use crate::method::{SolverKind, SolverParams};
 
 /// The 5-point Laplacian on an m x m grid with Dirichlet boundaries (4 on the diagonal).
