@@ -230,13 +230,13 @@ impl SparseRows for SlicedMatrix {
 
     #[inline(always)]
     fn row(&self, i: usize) -> Row<'_> {
+        let len = self.row_len[i] as usize;
+        if len == 0 {
+            // an empty row may sit in an empty slice past the last entry
+            return Row::new(&[], &[], SLICE, 0);
+        }
         let base = self.slice_start[i / SLICE] + i % SLICE;
-        Row::new(
-            &self.col[base..],
-            &self.val[base..],
-            SLICE,
-            self.row_len[i] as usize,
-        )
+        Row::new(&self.col[base..], &self.val[base..], SLICE, len)
     }
 }
 
@@ -564,6 +564,26 @@ mod tests {
                 }
             });
         }
+    }
+
+    /// Empty rows read back empty, also in an empty last slice past every entry.
+    #[test]
+    fn empty_rows_in_an_empty_last_slice_read_back_empty() {
+        let a = CsrMatrix {
+            n: 9,
+            row_start: vec![0, 1, 1, 2, 2, 2, 2, 2, 2, 2],
+            col: vec![0, 3],
+            val: vec![1.5, -2.0],
+        };
+        let s = SlicedMatrix::from(&a);
+        for i in 0..a.n {
+            let got: Vec<(u32, f64)> = s.row(i).into_iter().collect();
+            let want: Vec<(u32, f64)> = a.row(i).into_iter().collect();
+            assert_eq!(got, want, "row {i}");
+        }
+        let mut t = SlicedMatrix::default();
+        t.transpose_of(&a, 8);
+        assert!((0..8).all(|j| t.row(j).len() == usize::from(j == 0 || j == 3)));
     }
 
     /// The sliced transpose is the slices of the CSR transpose, padding included.
