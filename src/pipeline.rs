@@ -142,13 +142,9 @@ impl<const D: usize> Simulation<D> {
             vel_grad: vec![],
             buf_b: vec![],
         };
-        sim.refresh_neighbours();
+        rebuild_neighbours(&mut sim.nb, &sim.particles, sim.method.wall_pressure);
         surface::detect(&sim.ops, &sim.nb, &mut sim.particles, &sim.method.surface);
         Ok(sim)
-    }
-
-    fn refresh_neighbours(&mut self) {
-        rebuild_neighbours(&mut self.nb, &self.particles, self.method.wall_pressure);
     }
 
     /// Put back a saved state (a checkpoint of this case): particles, neighbour list, clock and

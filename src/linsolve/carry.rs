@@ -11,7 +11,7 @@
 //! `growth` times the iterations of the solve that built it. The schedule depends only on the
 //! iteration counts, so it is the same for any number of threads.
 
-use super::{CsrMatrix, SolveReport, SolverError};
+use super::{CsrMatrix, SolveReport, SolverError, SparseRows};
 use rayon::prelude::*;
 
 const NONE: u32 = u32::MAX;

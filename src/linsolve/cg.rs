@@ -23,9 +23,7 @@ pub struct Jacobi {
 impl Jacobi {
     /// Set up for matrix `a`; fails where a diagonal entry is not positive.
     pub fn setup(&mut self, a: &impl SparseRows) -> Result<(), SolverError> {
-        self.inv_diag.clear();
-        self.inv_diag
-            .extend((0..a.n()).map(|i| a.diagonal_entry(i)));
+        a.diagonal(&mut self.inv_diag);
         for d in self.inv_diag.iter_mut() {
             if *d <= 0.0 || !d.is_finite() {
                 return Err(SolverError::NotPositiveDefinite(format!(

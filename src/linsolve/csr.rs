@@ -76,16 +76,6 @@ impl CsrMatrix {
         }
     }
 
-    /// The diagonal entries (zero where absent).
-    pub fn diagonal(&self, d: &mut Vec<f64>) {
-        d.clear();
-        d.extend((0..self.n).map(|i| {
-            (self.row_start[i]..self.row_start[i + 1])
-                .find(|&p| self.col[p] as usize == i)
-                .map_or(0.0, |p| self.val[p])
-        }));
-    }
-
     /// Largest |A_ij - A_ji| relative to the largest |A_ij|.
     pub fn asymmetry(&self) -> f64 {
         let mut max_entry: f64 = 0.0;
@@ -221,6 +211,12 @@ pub trait SparseRows: Sync {
             s += v * x[c as usize];
         }
         s
+    }
+
+    /// The diagonal entries into `d` (zero where absent).
+    fn diagonal(&self, d: &mut Vec<f64>) {
+        d.clear();
+        d.extend((0..self.n()).map(|i| self.diagonal_entry(i)));
     }
 
     /// A copy in CSR form, into `out` (its buffers reused).

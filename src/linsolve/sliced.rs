@@ -180,20 +180,11 @@ fn lay_out<S: Sync>(
                 row_start += len;
                 l[s * SLICE + r] = len as u32;
             }
-            let any = lens.iter().position(|&len| len > 0).map_or(0, |r| a[at[r]]);
-            for k in 0..width {
-                for r in 0..SLICE {
-                    let (c, v) = match lens.get(r) {
-                        Some(&len) if k < len => (a[at[r] + k], b[at[r] + k]),
-                        Some(&len) if len > 0 => (a[at[r] + len - 1], 0.0),
-                        _ => (any, 0.0),
-                    };
-                    col[q] = c;
-                    val[q] = v;
-                    q += 1;
-                }
-            }
-            end += SLICE * width;
+            let entry = |r: usize, k: usize| (a[at[r] + k], b[at[r] + k]);
+            let n = SLICE * width;
+            write_slice(lens, width, entry, &mut col[q..q + n], &mut val[q..q + n]);
+            q += n;
+            end += n;
             e[s] = end;
         }
         (ends, row_len) = (er, lr);
@@ -255,14 +246,14 @@ impl SlicedMatrix {
         n: usize,
         fill: impl Fn(&mut S, usize, &mut Vec<u32>, &mut Vec<f64>) + Sync,
     ) {
+        let offsets = std::mem::take(&mut self.offsets);
         let mut sink = SliceSink {
             m: self,
             len: 0,
-            offsets: Vec::new(),
+            offsets,
         };
-        std::mem::swap(&mut sink.offsets, &mut sink.m.offsets);
         builder.build_into(n, fill, &mut sink);
-        std::mem::swap(&mut sink.offsets, &mut sink.m.offsets);
+        self.offsets = sink.offsets;
     }
 
     /// Become the transpose of `a` (`ncols` columns): the same matrix, to the bit, as
@@ -306,7 +297,7 @@ impl SlicedMatrix {
                 self.val[q] = v;
             }
         }
-        // the padding, as `fill_slices` lays it
+        // the padding, as `write_slice` lays it (the entries are in place already)
         for s in 0..slices {
             let (top, end) = (s * SLICE, (s * SLICE + SLICE).min(n));
             let base = self.slice_start[s];
@@ -377,26 +368,52 @@ fn fill_slices(a: &CsrMatrix, bounds: &[usize], first: usize, col: &mut [u32], v
     let mut q = 0;
     for (s, w) in bounds.windows(2).enumerate() {
         let top = (first + s) * SLICE;
-        let end = (top + SLICE).min(a.n);
+        let rows = (top + SLICE).min(a.n) - top;
         let width = (w[1] - w[0]) / SLICE;
-        let len = |i: usize| a.row_len(i);
-        let any = (top..end)
-            .find(|&i| len(i) > 0)
-            .map_or(0, |i| a.col[a.row_start[i]]);
-        for k in 0..width {
-            for i in top..top + SLICE {
-                let (c, v) = if i < end && k < len(i) {
-                    let e = a.row_start[i] + k;
-                    (a.col[e], a.val[e])
-                } else if i < end && len(i) > 0 {
-                    (a.col[a.row_start[i + 1] - 1], 0.0)
-                } else {
-                    (any, 0.0)
-                };
-                col[q] = c;
-                val[q] = v;
-                q += 1;
-            }
+        let mut lens = [0usize; SLICE];
+        for (r, l) in lens[..rows].iter_mut().enumerate() {
+            *l = a.row_len(top + r);
+        }
+        let entry = |r: usize, k: usize| {
+            let e = a.row_start[top + r] + k;
+            (a.col[e], a.val[e])
+        };
+        let n = SLICE * width;
+        write_slice(
+            &lens[..rows],
+            width,
+            entry,
+            &mut col[q..q + n],
+            &mut val[q..q + n],
+        );
+        q += n;
+    }
+}
+
+/// Lay out one slice of `lens.len()` (at most [`SLICE`]) rows, `width` passes, into `col` and
+/// `val`: lane r's k-th entry is `entry(r, k)`. Past a row's end comes a zero in its last
+/// column; in an empty (or absent) lane a zero in the first column of the slice's first
+/// non-empty row. So a padding entry only adds zero to a column the slice already reads.
+fn write_slice(
+    lens: &[usize],
+    width: usize,
+    entry: impl Fn(usize, usize) -> (u32, f64),
+    col: &mut [u32],
+    val: &mut [f64],
+) {
+    let any = lens
+        .iter()
+        .position(|&l| l > 0)
+        .map_or(0, |r| entry(r, 0).0);
+    let mut q = 0;
+    for k in 0..width {
+        for r in 0..SLICE {
+            (col[q], val[q]) = match lens.get(r) {
+                Some(&len) if k < len => entry(r, k),
+                Some(&len) if len > 0 => (entry(r, len - 1).0, 0.0),
+                _ => (any, 0.0),
+            };
+            q += 1;
         }
     }
 }
