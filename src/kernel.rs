@@ -1,5 +1,6 @@
 //! The weight function (Eq. 3) and the lattice constants n0 and lambda (Eq. 7-8) and |F|0 (Eq. 10).
 
+use crate::neighbours::Distance;
 use serde::{Deserialize, Serialize};
 
 /// Which weight function.
@@ -85,7 +86,9 @@ pub fn lattice_constants<const D: usize>(kernel: &Kernel, l0: f64) -> LatticeCon
         for &o in &off {
             r2 += (o as f64 * l0).powi(2);
         }
-        let r = r2.sqrt();
+        // the distance as the neighbour list stores it, so that n0 is the number density the
+        // solver computes on this lattice
+        let r = f64::from(r2.sqrt() as Distance);
         let w = kernel.w(r);
         if w <= 0.0 {
             continue;

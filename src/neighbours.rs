@@ -9,6 +9,10 @@ use crate::dim::Vector;
 use crate::rows::RowBuilder;
 use rayon::prelude::*;
 
+/// The precision a listed distance is stored in (each computed in double precision and
+/// rounded once).
+pub type Distance = f32;
+
 /// Neighbours of every particle within `radius`, both directions (i sees j and j sees i).
 #[derive(Debug, Clone, Default)]
 pub struct NeighbourList {
@@ -18,8 +22,10 @@ pub struct NeighbourList {
     pub start: Vec<usize>,
     /// Neighbour index j.
     pub j: Vec<u32>,
-    /// Distance |r_j - r_i|.
-    pub r: Vec<f64>,
+    /// Distance |r_j - r_i|, computed in double precision and stored in single (4 bytes a
+    /// pair fewer: the list is the largest array of a run); read through
+    /// [`NeighbourList::dist`].
+    pub r: Vec<Distance>,
     // reusable buffers
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
@@ -29,7 +35,8 @@ pub struct NeighbourList {
     sorted_pos: Vec<f64>,
     /// Per cell: whether it holds a source particle of [`NeighbourList::rebuild_near`].
     cell_has_source: Vec<bool>,
-    rows: RowBuilder,
+    /// The row builds; each task's scratch holds its row's squared distances.
+    rows: RowBuilder<Vec<f64>, Distance>,
 }
 
 impl NeighbourList {
@@ -44,6 +51,12 @@ impl NeighbourList {
     #[inline(always)]
     pub fn range(&self, i: usize) -> std::ops::Range<usize> {
         self.start[i]..self.start[i + 1]
+    }
+
+    /// The distance of listed pair `q` (an index of `range`).
+    #[inline(always)]
+    pub fn dist(&self, q: usize) -> f64 {
+        f64::from(self.r[q])
     }
 
     pub fn pairs(&self) -> usize {
@@ -122,9 +135,9 @@ impl NeighbourList {
         let (cell_of, cell_start, sorted) = (&self.cell_of, &self.cell_start, &self.sorted);
         let sorted_pos = &self.sorted_pos;
         let has_source = &self.cell_has_source;
-        self.rows.build(
+        self.rows.build_with(
             n,
-            |i, js, rs| {
+            |d2, i, js, rs| {
                 let before = js.len();
                 let pruned = prune.as_ref().filter(|(optional, _)| optional(i));
                 if pruned.is_some() {
@@ -137,15 +150,14 @@ impl NeighbourList {
                     }
                 }
                 let pi = &pos[i];
+                d2.clear();
                 grid.for_each_adjacent_run(cell_of[i] as usize, |lo, hi| {
                     let (a, b) = (cell_start[lo] as usize, cell_start[hi + 1] as usize);
                     let near = sorted_pos[a * D..b * D].chunks_exact(D);
-                    keep_within(r2max, i as u32, pi, &sorted[a..b], near, js, rs);
+                    keep_within(r2max, i as u32, pi, &sorted[a..b], near, js, d2);
                 });
-                // the squared distances kept become distances
-                for r in &mut rs[before..] {
-                    *r = r.sqrt();
-                }
+                // the squared distances kept become distances, rounded once
+                rs.extend(d2.iter().map(|&r2| r2.sqrt() as Distance));
                 if let Some((_, source)) = pruned
                     && !js[before..].iter().any(|&j| source(j as usize))
                 {
@@ -174,7 +186,7 @@ impl NeighbourList {
                 while start[i + 1] <= p {
                     i += 1;
                 }
-                *r = crate::dim::norm(&crate::dim::sub(&pos[j[p] as usize], &pos[i]));
+                *r = crate::dim::norm(&crate::dim::sub(&pos[j[p] as usize], &pos[i])) as Distance;
             }
         });
     }
@@ -182,7 +194,7 @@ impl NeighbourList {
 
 /// Append to `js` the candidates closer than `sqrt(r2max)` to `pi` (other than `i` itself) and
 /// to `rs` their squared distances. Branch-free: every candidate is written at the end and
-/// kept by advancing the length, so an unpredictable hit costs no misprediction.
+/// kept by advancing the lengths, so an unpredictable hit costs no misprediction.
 #[inline(always)]
 fn keep_within<'a, const D: usize>(
     r2max: f64,
@@ -195,7 +207,8 @@ fn keep_within<'a, const D: usize>(
 ) {
     js.reserve(candidates.len());
     rs.reserve(candidates.len());
-    let mut len = js.len();
+    let (j0, r0) = (js.len(), rs.len());
+    let mut kept = 0;
     let (jp, rp) = (js.as_mut_ptr(), rs.as_mut_ptr());
     for (&jj, pj) in candidates.iter().zip(near) {
         let mut d2 = 0.0;
@@ -203,23 +216,23 @@ fn keep_within<'a, const D: usize>(
             let d = pj[k] - pi[k];
             d2 += d * d;
         }
-        // SAFETY: both vectors hold at least `len + candidates.len()` slots (reserved above)
-        // and `len` grows by at most one per candidate; the slots below `len` are written.
+        // SAFETY: both vectors hold at least `candidates.len()` slots past their length
+        // (reserved above) and `kept` grows by at most one per candidate.
         unsafe {
-            jp.add(len).write(jj);
-            rp.add(len).write(d2);
+            jp.add(j0 + kept).write(jj);
+            rp.add(r0 + kept).write(d2);
         }
-        len += usize::from(d2 < r2max && jj != i);
+        kept += usize::from(d2 < r2max && jj != i);
     }
-    // SAFETY: every slot below `len` was written above (or before the call).
+    // SAFETY: the `kept` slots past each length were written above.
     unsafe {
-        js.set_len(len);
-        rs.set_len(len);
+        js.set_len(j0 + kept);
+        rs.set_len(r0 + kept);
     }
 }
 
 /// Insertion sort of a short neighbour segment by index, keeping distances aligned.
-fn sort_pairs(j: &mut [u32], r: &mut [f64]) {
+fn sort_pairs(j: &mut [u32], r: &mut [Distance]) {
     for a in 1..j.len() {
         let (kj, kr) = (j[a], r[a]);
         let mut b = a;
@@ -390,7 +403,7 @@ mod tests {
             }
             for q in list.range(i) {
                 let d = crate::dim::norm(&crate::dim::sub(&pos[list.j[q] as usize], &pos[i]));
-                assert_eq!(list.r[q], d, "distance {i}-{}", list.j[q]);
+                assert_eq!(list.r[q], d as Distance, "distance {i}-{}", list.j[q]);
             }
         }
     }

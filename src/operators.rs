@@ -50,7 +50,7 @@ impl<const D: usize> Operators<D> {
     /// Number density n_i (Eq. 8).
     #[inline]
     pub fn number_density(&self, nb: &NeighbourList, i: usize) -> f64 {
-        nb.range(i).fold(0.0, |s, p| s + self.small.w(nb.r[p]))
+        nb.range(i).fold(0.0, |s, p| s + self.small.w(nb.dist(p)))
     }
 
     /// Divergence of a vector field (Eq. 5).
@@ -77,12 +77,12 @@ impl<const D: usize> Operators<D> {
     ) -> f64 {
         let mut s = 0.0;
         for p in nb.range(i) {
-            let w = self.small.w(nb.r[p]);
+            let w = self.small.w(nb.dist(p));
             let j = nb.j[p] as usize;
             if w == 0.0 || !include(j) {
                 continue;
             }
-            let r = nb.r[p];
+            let r = nb.dist(p);
             let rij = dim::sub(&pos[j], &pos[i]);
             let dv = dim::sub(&v[j], &v[i]);
             s += dim::dot(&dv, &rij) / (r * r) * w;
@@ -95,7 +95,7 @@ impl<const D: usize> Operators<D> {
     pub fn laplacian_vector(&self, nb: &NeighbourList, v: &[Vector<D>], i: usize) -> Vector<D> {
         let mut s = [0.0; D];
         for p in nb.range(i) {
-            let w = self.lap.w(nb.r[p]);
+            let w = self.lap.w(nb.dist(p));
             if w == 0.0 {
                 continue;
             }
@@ -111,7 +111,7 @@ impl<const D: usize> Operators<D> {
         let mut s = 0.0;
         for p in nb.range(i) {
             let j = nb.j[p] as usize;
-            s += self.lap.w(nb.r[p]) * (f[j] - f[i]);
+            s += self.lap.w(nb.dist(p)) * (f[j] - f[i]);
         }
         s * self.lap_coefficient()
     }
@@ -121,13 +121,13 @@ impl<const D: usize> Operators<D> {
     pub fn surface_vector(&self, nb: &NeighbourList, pos: &[Vector<D>], i: usize) -> Vector<D> {
         let mut f = [0.0; D];
         for p in nb.range(i) {
-            let w = self.small.w(nb.r[p]);
+            let w = self.small.w(nb.dist(p));
             if w == 0.0 {
                 continue;
             }
             let j = nb.j[p] as usize;
             let d = dim::sub(&pos[i], &pos[j]);
-            dim::axpy(&mut f, w / nb.r[p], &d);
+            dim::axpy(&mut f, w / nb.dist(p), &d);
         }
         dim::scale(&f, D as f64 / self.n0())
     }
@@ -147,12 +147,12 @@ impl<const D: usize> Operators<D> {
         let mut mat = [[0.0; D]; D];
         for q in nb.range(i) {
             let j = nb.j[q] as usize;
-            let w = self.small.w(nb.r[q]);
+            let w = self.small.w(nb.dist(q));
             if w == 0.0 || kind[j] != Kind::Fluid {
                 continue;
             }
             let rij = dim::sub(&pos[j], &pos[i]);
-            let r2 = nb.r[q] * nb.r[q];
+            let r2 = nb.dist(q) * nb.dist(q);
             let dv = dim::sub(&vel[j], &vel[i]);
             for a in 0..D {
                 for b in 0..D {

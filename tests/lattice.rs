@@ -50,10 +50,14 @@ const TABLE: &[Row] = &[
     row(3, Standard, 2.1, 14.41858, 1.70174, 0.727, 0.6267),
 ];
 
-// Tolerances: half a unit in the last printed digit of each column, i.e. the computed value
-// must round to the printed one (n0 and lambda printed to 5 decimals, F to 4, n/n0 to 3).
-const TOL_N0: f64 = 0.5e-5;
-const TOL_LAMBDA: f64 = 0.5e-5;
+// Tolerances: n0 and lambda to 1e-5 (issue 2's bound; printed to 5 decimals), F and n/n0 to
+// half a unit in their last printed digit (4 and 3 decimals). The solver's n0 and lambda are
+// summed over the lattice distances rounded to the precision the neighbour list stores them
+// in (`mps::neighbours::Distance`, single), so that a particle of an exact lattice has n = n0
+// to the last bit; the rounding moves n0 by up to 5.7e-6 (3D, re = 4.0), so the exact sums'
+// "round to the printed digits" no longer holds for every row.
+const TOL_N0: f64 = 1e-5;
+const TOL_LAMBDA: f64 = 1e-5;
 const TOL_F: f64 = 0.5e-4;
 const TOL_N_RATIO: f64 = 0.5e-3;
 
@@ -123,26 +127,27 @@ fn lattice_constants_match_reference_table_small_spacing() {
 }
 
 /// lambda in m^2 itself scales with l0^2 and n0 does not change with l0: compare the two
-/// spacings directly, to a relative 1e-12 (the only difference is float rounding of r = |offset| l0).
+/// spacings directly, to a relative 1e-6 (the only difference is the rounding of
+/// r = |offset| l0, to single precision as the neighbour list stores it: 1e-7 in n0).
 #[test]
 fn lattice_constants_scale_with_spacing() {
     for r in TABLE {
         let a = constants(r, 1.0);
         let b = constants(r, 0.002);
         assert!(
-            (a.n0 - b.n0).abs() <= 1e-12 * a.n0,
+            (a.n0 - b.n0).abs() <= 1e-6 * a.n0,
             "n0 {} vs {}",
             a.n0,
             b.n0
         );
         let lam = b.lambda / (0.002f64 * 0.002);
         assert!(
-            (a.lambda - lam).abs() <= 1e-12 * a.lambda,
+            (a.lambda - lam).abs() <= 1e-6 * a.lambda,
             "lambda {} vs {}",
             a.lambda,
             lam
         );
-        assert!((a.flat_surface_f - b.flat_surface_f).abs() <= 1e-12);
-        assert!((a.flat_surface_n_ratio - b.flat_surface_n_ratio).abs() <= 1e-12);
+        assert!((a.flat_surface_f - b.flat_surface_f).abs() <= 1e-6);
+        assert!((a.flat_surface_n_ratio - b.flat_surface_n_ratio).abs() <= 1e-6);
     }
 }

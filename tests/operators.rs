@@ -256,8 +256,13 @@ fn divergence_of_linear_field_3d() {
     check_divergence::<3>(14, 2.1);
 }
 
-/// Number density of an interior particle equals the lattice n0 the operators use (to float
-/// rounding, 1e-12 relative): the operators' constants and the neighbour list agree.
+/// Number density of an interior particle equals the lattice n0 the operators use: the
+/// operators' constants and the neighbour list agree. Both sum the weights of the lattice
+/// distances rounded to the stored precision (single); a particle's distances come from
+/// positions in double precision, whose differences are not exact multiples of l0, so an
+/// occasional distance rounds to the neighbouring single value: 1.5e-9 relative in the
+/// Laplacian's density here (were the constants summed in double precision: up to 5e-7,
+/// 3D, re = 2.1 l0).
 #[test]
 fn interior_number_density_equals_n0() {
     let lat = lattice::<2>(30, 0.0);
@@ -265,13 +270,17 @@ fn interior_number_density_equals_n0() {
     for &i in &interior(&lat, s.ops.search_radius() / L0) {
         let n = s.ops.number_density(&s.nb, i);
         assert!(
-            (n - s.ops.n0()).abs() <= 1e-12 * s.ops.n0(),
+            (n - s.ops.n0()).abs() <= 1e-8 * s.ops.n0(),
             "particle {i}: n = {n}, n0 = {}",
             s.ops.n0()
         );
         // the Laplacian's own density: the sum of its weights is lap_c.n0
-        let nl: f64 = s.nb.range(i).map(|q| s.ops.lap.w(s.nb.r[q])).sum();
-        assert!((nl - s.ops.lap_c.n0).abs() <= 1e-12 * nl);
+        let nl: f64 = s.nb.range(i).map(|q| s.ops.lap.w(s.nb.dist(q))).sum();
+        assert!(
+            (nl - s.ops.lap_c.n0).abs() <= 1e-8 * nl,
+            "{nl} against {}",
+            s.ops.lap_c.n0
+        );
     }
 }
 

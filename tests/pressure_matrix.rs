@@ -222,8 +222,10 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// Our smoothed-aggregation V-cycle on the real matrix, coarsened to a few levels: symmetric
-/// (<M r1, r2> = <r1, M r2> to 1e-12 relative), and CG with it converges to 1e-8 and matches
-/// the Cholesky solve to 1e-8 relative to the largest pressure.
+/// (<M r1, r2> = <r1, M r2> to 1e-9 relative: the entries are stored in single precision, so
+/// A P and each coarse matrix are symmetric to an entry's rounding, 6e-8, and the cycle here
+/// to 9e-11; 1e-16 in double precision), and CG with it converges to 1e-8 and matches the
+/// Cholesky solve to 1e-8 relative to the largest pressure.
 #[test]
 fn smoothed_aggregation_cycle_is_symmetric_and_cg_sa_matches_cholesky() {
     for scheme in [Scheme::Default, Scheme::Paper] {
@@ -250,7 +252,7 @@ fn smoothed_aggregation_cycle_is_symmetric_and_cg_sa_matches_cholesky() {
         let (p, q) = (dot(&z1, &r2), dot(&r1, &z2));
         let scale = dot(&z1, &z1).sqrt() * dot(&r2, &r2).sqrt();
         assert!(
-            (p - q).abs() <= 1e-12 * scale,
+            (p - q).abs() <= 1e-9 * scale,
             "{scheme:?}: <M r1, r2> = {p:e}, <r1, M r2> = {q:e}"
         );
         assert!(dot(&z1, &r1) > 0.0 && dot(&z2, &r2) > 0.0);

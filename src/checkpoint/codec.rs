@@ -1,4 +1,4 @@
-//! A little-endian binary writer and reader for checkpoints: integers, `f64` by their bits
+//! A little-endian binary writer and reader for checkpoints: integers, `f64` and `f32` by their bits
 //! (so a restored value is the same to the last bit), strings and arrays with a length prefix.
 
 /// Why a checkpoint's bytes could not be read.
@@ -39,6 +39,12 @@ impl Encoder {
         self.usize(v.len());
         for &x in v {
             self.f64(x);
+        }
+    }
+    pub fn f32s(&mut self, v: &[f32]) {
+        self.usize(v.len());
+        for &x in v {
+            self.u32(x.to_bits());
         }
     }
     pub fn u32s(&mut self, v: &[u32]) {
@@ -149,6 +155,10 @@ impl<'a> Decoder<'a> {
     pub fn f64s(&mut self) -> Result<Vec<f64>, DecodeError> {
         let n = self.len(8)?;
         (0..n).map(|_| self.f64()).collect()
+    }
+    pub fn f32s(&mut self) -> Result<Vec<f32>, DecodeError> {
+        let n = self.len(4)?;
+        (0..n).map(|_| Ok(f32::from_bits(self.u32()?))).collect()
     }
     pub fn u32s(&mut self) -> Result<Vec<u32>, DecodeError> {
         let n = self.len(4)?;

@@ -10,8 +10,9 @@ use crate::output::atomic;
 use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 8] = b"MPSCHKPT";
-/// Version of the payload layout; a file of another version is refused.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version of the payload layout; a file of another version is refused (2: the neighbour
+/// distances in single precision).
+pub const FORMAT_VERSION: u32 = 2;
 /// Checkpoints kept in a run folder.
 pub const KEEP: usize = 2;
 const HEADER: usize = 8 + 4 + 8 + 4;

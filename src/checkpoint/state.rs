@@ -21,7 +21,7 @@ pub struct SavedSim<const D: usize> {
     pub particles: Particles<D>,
     pub nb_start: Vec<usize>,
     pub nb_j: Vec<u32>,
-    pub nb_r: Vec<f64>,
+    pub nb_r: Vec<f32>,
 }
 
 /// Where a run stands in its schedule, as saved.
@@ -98,7 +98,7 @@ pub fn encode<const D: usize>(
     e.bytes_of(&p.carrier.iter().map(|&b| b as u8).collect::<Vec<_>>());
     e.usizes(&sim.nb.start);
     e.u32s(&sim.nb.j);
-    e.f64s(&sim.nb.r);
+    e.f32s(&sim.nb.r);
     e.usizes(&[progress.n_probe, progress.n_out, progress.n_shot]);
     e.f64(progress.elapsed_s);
     e.usize(progress.snapshots.len());
@@ -180,7 +180,7 @@ pub fn decode<const D: usize>(payload: &[u8]) -> Result<Checkpoint<D>, DecodeErr
     };
     let nb_start = d.usizes()?;
     let nb_j = d.u32s()?;
-    let nb_r = d.f64s()?;
+    let nb_r = d.f32s()?;
     let counters = d.usizes()?;
     if counters.len() != 3 {
         return Err(DecodeError("bad output counters".into()));

@@ -14,7 +14,9 @@ use algebra_linear::sparse::amgcl::{Amg, AmgParams, Coarsening, CoarseningParams
 #[derive(Default)]
 pub struct AmgPreconditioner {
     amg: Option<Amg>,
+    /// The matrix's columns and values as the crate takes them.
     cols: Vec<usize>,
+    vals: Vec<f64>,
     pub carry: Carry,
     /// Hierarchies built so far, and levels of the last one.
     pub builds: usize,
@@ -70,6 +72,8 @@ impl AmgPreconditioner {
     fn build(&mut self, a: &CsrMatrix, coarsening: AmgCoarsening) -> Result<(), SolverError> {
         self.cols.clear();
         self.cols.extend(a.col.iter().map(|&c| c as usize));
+        self.vals.clear();
+        self.vals.extend(a.val.iter().map(|&v| f64::from(v)));
         let params = AmgParams {
             coarsening: match coarsening {
                 AmgCoarsening::RugeStueben => Coarsening::RugeStuben(CoarseningParams::default()),
@@ -85,7 +89,7 @@ impl AmgPreconditioner {
         let amg = algebra_linear::sparse::amgcl::amg_setup(
             &a.row_start,
             &self.cols,
-            &a.val,
+            &self.vals,
             Some(params),
         )
         .map_err(amg_error)?;

@@ -4,6 +4,11 @@
 //! floating-point unit busy (25-30 % faster than one row at a time on this machine) and give
 //! the bits of one row at a time.
 
+/// The stored precision of a matrix entry. Entries are held in single precision (4 bytes an
+/// entry fewer: the pressure matrix and the multigrid's are the largest arrays of a run after
+/// the neighbour list) and every product is computed in double precision.
+pub type Entry = f32;
+
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct CsrMatrix {
     pub n: usize,
@@ -11,7 +16,8 @@ pub struct CsrMatrix {
     pub row_start: Vec<usize>,
     /// Column of each entry, ascending within a row.
     pub col: Vec<u32>,
-    pub val: Vec<f64>,
+    /// Value of each entry (stored as [`Entry`]).
+    pub val: Vec<Entry>,
 }
 
 impl CsrMatrix {
@@ -32,7 +38,7 @@ impl CsrMatrix {
         let mut s = 0.0;
         // in column order, as before; slices spare the bounds checks of col and val
         for (&c, &v) in self.col[lo..hi].iter().zip(&self.val[lo..hi]) {
-            s += v * x[c as usize];
+            s += f64::from(v) * x[c as usize];
         }
         s
     }
@@ -50,14 +56,14 @@ impl CsrMatrix {
         let m = c0.len().min(c1.len());
         let (mut s0, mut s1) = (0.0, 0.0);
         for k in 0..m {
-            s0 += v0[k] * x[c0[k] as usize];
-            s1 += v1[k] * x[c1[k] as usize];
+            s0 += f64::from(v0[k]) * x[c0[k] as usize];
+            s1 += f64::from(v1[k]) * x[c1[k] as usize];
         }
         for k in m..c0.len() {
-            s0 += v0[k] * x[c0[k] as usize];
+            s0 += f64::from(v0[k]) * x[c0[k] as usize];
         }
         for k in m..c1.len() {
-            s1 += v1[k] * x[c1[k] as usize];
+            s1 += f64::from(v1[k]) * x[c1[k] as usize];
         }
         (s0, s1)
     }
@@ -83,13 +89,13 @@ impl CsrMatrix {
         for i in 0..self.n {
             for p in self.row_start[i]..self.row_start[i + 1] {
                 let j = self.col[p] as usize;
-                max_entry = max_entry.max(self.val[p].abs());
+                max_entry = max_entry.max(f64::from(self.val[p]).abs());
                 let row = &self.col[self.row_start[j]..self.row_start[j + 1]];
                 let aji = match row.binary_search(&(i as u32)) {
-                    Ok(q) => self.val[self.row_start[j] + q],
+                    Ok(q) => f64::from(self.val[self.row_start[j] + q]),
                     Err(_) => 0.0,
                 };
-                max_diff = max_diff.max((self.val[p] - aji).abs());
+                max_diff = max_diff.max((f64::from(self.val[p]) - aji).abs());
             }
         }
         if max_entry == 0.0 {
@@ -104,7 +110,7 @@ impl CsrMatrix {
 #[derive(Debug, Clone, Copy)]
 pub struct Row<'a> {
     col: &'a [u32],
-    val: &'a [f64],
+    val: &'a [Entry],
     /// Distance between a row's consecutive entries in `col` and `val` (1 in CSR, the slice
     /// height in a sliced matrix).
     stride: usize,
@@ -114,7 +120,7 @@ pub struct Row<'a> {
 impl<'a> Row<'a> {
     /// The row whose k-th entry is `col[k * stride]`, `val[k * stride]`, for k below `len`.
     #[inline(always)]
-    pub fn new(col: &'a [u32], val: &'a [f64], stride: usize, len: usize) -> Self {
+    pub fn new(col: &'a [u32], val: &'a [Entry], stride: usize, len: usize) -> Self {
         assert!(
             len == 0 || (len - 1) * stride < col.len().min(val.len()),
             "a row within its arrays"
@@ -141,7 +147,12 @@ impl<'a> Row<'a> {
         assert!(k < self.len, "an entry of the row");
         let q = k * self.stride;
         // SAFETY: q = k stride <= (len - 1) stride, within both arrays (asserted in `new`)
-        unsafe { (*self.col.get_unchecked(q), *self.val.get_unchecked(q)) }
+        unsafe {
+            (
+                *self.col.get_unchecked(q),
+                f64::from(*self.val.get_unchecked(q)),
+            )
+        }
     }
 
     /// The last entry, if any.
@@ -230,7 +241,8 @@ pub trait SparseRows: Sync {
         for i in 0..n {
             for (j, v) in self.row(i) {
                 out.col.push(j);
-                out.val.push(v);
+                // an entry read back is exact in the stored precision
+                out.val.push(v as Entry);
             }
             out.row_start.push(out.col.len());
         }

@@ -17,7 +17,7 @@ pub fn cholesky_solve(a: &CsrMatrix, b: &[f64], x: &mut [f64]) -> Result<SolveRe
             let j = a.col[p] as usize;
             if j <= i {
                 // lower triangle of a symmetric matrix stored by rows = its upper by columns
-                triplets.push(Triplet::new(i, j, a.val[p]));
+                triplets.push(Triplet::new(i, j, f64::from(a.val[p])));
             }
         }
     }

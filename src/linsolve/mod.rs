@@ -12,7 +12,7 @@ mod sliced;
 pub use amg::AmgPreconditioner;
 pub use carry::{Carry, Reuse};
 pub use cg::{CgWork, Jacobi, Preconditioner, conjugate_gradient};
-pub use csr::{CsrMatrix, Row, RowIter, SparseRows};
+pub use csr::{CsrMatrix, Entry, Row, RowIter, SparseRows};
 pub use direct::cholesky_solve;
 pub use multigrid::{SaCycle, SaSettings, SaTiming, SmoothedAggregation};
 pub use reduce::{det_dot, det_sum};

@@ -5,12 +5,15 @@
 //! its padding (zeros) last: the sums of the CSR product, to the last bit.
 //!
 //! The pressure matrix is assembled straight into this form (its only form); each row's length
-//! is kept, so the multigrid set-up reads its rows too ([`SparseRows`]). A coarse level's CSR
-//! matrix is copied into it once a hierarchy build (O(nnz)); a solve multiplies by it some 80
-//! times.
+//! is kept, so the multigrid set-up reads its rows too ([`SparseRows`]). The multigrid's P, R
+//! and coarse matrices are built into it as well.
+//!
+//! The entries are stored in single precision ([`Entry`]) and widened to double precision for
+//! every product: the matrices are the largest arrays of a solve and their products are bound
+//! by memory traffic, so 8 bytes an entry instead of 12 take a fifth off the 3D step.
 
 use super::CsrMatrix;
-use super::csr::{Row, SparseRows};
+use super::csr::{Entry, Row, SparseRows};
 use crate::rows::{CHUNK, RowBuilder, RowSink, Task, grow};
 use rayon::prelude::*;
 
@@ -65,7 +68,7 @@ pub struct SlicedMatrix {
     /// Entries of each row (its padding not counted).
     row_len: Vec<u32>,
     col: Vec<u32>,
-    val: Vec<f64>,
+    val: Vec<Entry>,
     /// One more than the largest column (0 if none): the least length of x.
     ncols: usize,
     /// Scratch of [`SlicedMatrix::build_rows`]: each task's first entry in a round.
@@ -144,7 +147,7 @@ fn lay_out<S: Sync>(
     ends: &mut [usize],
     row_len: &mut [u32],
     col: &mut [u32],
-    val: &mut [f64],
+    val: &mut [Entry],
 ) -> usize {
     if tasks.len() > 2 {
         let mid = tasks.len() / 2;
@@ -294,7 +297,7 @@ impl SlicedMatrix {
                 let q = self.slice_start[j / SLICE] + next[j] * SLICE + j % SLICE;
                 next[j] += 1;
                 self.col[q] = i as u32;
-                self.val[q] = v;
+                self.val[q] = v as Entry;
             }
         }
         // the padding, as `write_slice` lays it (the entries are in place already)
@@ -352,7 +355,7 @@ impl SlicedMatrix {
 
 /// Write the slices `first..` that `bounds` delimits (`bounds[0]` where `col` and `val`
 /// begin) of `a`, halving the work down to blocks of [`BLOCK`] rows.
-fn fill_slices(a: &CsrMatrix, bounds: &[usize], first: usize, col: &mut [u32], val: &mut [f64]) {
+fn fill_slices(a: &CsrMatrix, bounds: &[usize], first: usize, col: &mut [u32], val: &mut [Entry]) {
     let slices = bounds.len() - 1;
     if slices > BLOCK / SLICE {
         let mid = slices / 2;
@@ -376,7 +379,7 @@ fn fill_slices(a: &CsrMatrix, bounds: &[usize], first: usize, col: &mut [u32], v
         }
         let entry = |r: usize, k: usize| {
             let e = a.row_start[top + r] + k;
-            (a.col[e], a.val[e])
+            (a.col[e], f64::from(a.val[e]))
         };
         let n = SLICE * width;
         write_slice(
@@ -399,7 +402,7 @@ fn write_slice(
     width: usize,
     entry: impl Fn(usize, usize) -> (u32, f64),
     col: &mut [u32],
-    val: &mut [f64],
+    val: &mut [Entry],
 ) {
     let any = lens
         .iter()
@@ -408,11 +411,12 @@ fn write_slice(
     let mut q = 0;
     for k in 0..width {
         for r in 0..SLICE {
-            (col[q], val[q]) = match lens.get(r) {
+            let (c, v) = match lens.get(r) {
                 Some(&len) if k < len => entry(r, k),
                 Some(&len) if len > 0 => (entry(r, len - 1).0, 0.0),
                 _ => (any, 0.0),
             };
+            (col[q], val[q]) = (c, v as Entry);
             q += 1;
         }
     }
@@ -437,7 +441,7 @@ impl RowProducts for SlicedMatrix {
 
 /// The slices whose entries `bounds` delimit, times x, into `out` (the rows of those slices,
 /// the last perhaps cut short). Every column is below `x.len()` (checked by the caller).
-fn slices_dot(bounds: &[usize], col: &[u32], val: &[f64], x: &[f64], out: &mut [f64]) {
+fn slices_dot(bounds: &[usize], col: &[u32], val: &[Entry], x: &[f64], out: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") && x.len() <= i32::MAX as usize {
         // SAFETY: AVX2 is present; every column indexes x (the caller checked x against
@@ -449,7 +453,7 @@ fn slices_dot(bounds: &[usize], col: &[u32], val: &[f64], x: &[f64], out: &mut [
 }
 
 /// [`slices_dot`] without SIMD (four independent sums a pass).
-fn slices_dot_scalar(bounds: &[usize], col: &[u32], val: &[f64], x: &[f64], out: &mut [f64]) {
+fn slices_dot_scalar(bounds: &[usize], col: &[u32], val: &[Entry], x: &[f64], out: &mut [f64]) {
     for (s, o) in bounds.windows(2).zip(out.chunks_mut(SLICE)) {
         let mut sum = [0.0f64; SLICE];
         for (c, v) in col[s[0]..s[1]]
@@ -457,7 +461,7 @@ fn slices_dot_scalar(bounds: &[usize], col: &[u32], val: &[f64], x: &[f64], out:
             .zip(val[s[0]..s[1]].chunks_exact(SLICE))
         {
             for r in 0..SLICE {
-                sum[r] += v[r] * x[c[r] as usize];
+                sum[r] += f64::from(v[r]) * x[c[r] as usize];
             }
         }
         if let Ok(o) = <&mut [f64; SLICE]>::try_from(&mut *o) {
@@ -469,15 +473,22 @@ fn slices_dot_scalar(bounds: &[usize], col: &[u32], val: &[f64], x: &[f64], out:
     }
 }
 
-/// [`slices_dot`] with AVX2: one gather of the four x entries a pass, then a product and a
-/// sum per lane (not fused: the bits of the scalar loop).
+/// [`slices_dot`] with AVX2: one gather of the four x entries a pass, the four entries widened
+/// to double precision, then a product and a sum per lane (not fused: the bits of the scalar
+/// loop).
 ///
 /// # Safety
 /// The CPU has AVX2; every `col` entry of the slices is below `x.len()` <= `i32::MAX`; each
 /// slice's entries are a whole number of passes of [`SLICE`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn slices_dot_avx2(bounds: &[usize], col: &[u32], val: &[f64], x: &[f64], out: &mut [f64]) {
+unsafe fn slices_dot_avx2(
+    bounds: &[usize],
+    col: &[u32],
+    val: &[Entry],
+    x: &[f64],
+    out: &mut [f64],
+) {
     use std::arch::x86_64::*;
     for (s, o) in bounds.windows(2).zip(out.chunks_mut(SLICE)) {
         let (lo, hi) = (s[0], s[1]);
@@ -488,7 +499,7 @@ unsafe fn slices_dot_avx2(bounds: &[usize], col: &[u32], val: &[f64], x: &[f64],
             // SAFETY: q..q + 4 lies within col and val (asserted); the columns index x
             let (v, xv) = unsafe {
                 let idx = _mm_loadu_si128(col.as_ptr().add(q) as *const __m128i);
-                let v = _mm256_loadu_pd(val.as_ptr().add(q));
+                let v = _mm256_cvtps_pd(_mm_loadu_ps(val.as_ptr().add(q)));
                 (v, _mm256_i32gather_pd::<8>(x.as_ptr(), idx))
             };
             acc = _mm256_add_pd(acc, _mm256_mul_pd(v, xv));
@@ -531,7 +542,7 @@ mod tests {
             cols.dedup();
             for c in cols {
                 a.col.push(c);
-                a.val.push((next() % 1000) as f64 / 7.0 - 70.0);
+                a.val.push(((next() % 1000) as f64 / 7.0 - 70.0) as Entry);
             }
             a.row_start.push(a.col.len());
         }
@@ -562,9 +573,14 @@ mod tests {
                         n,
                         ..Default::default()
                     };
-                    RowBuilder::<()>::default().build(
+                    let fill_stored = |i: usize, c: &mut Vec<u32>, v: &mut Vec<Entry>| {
+                        let mut w = Vec::new();
+                        fill(i, c, &mut w);
+                        v.extend(w.iter().map(|&x| x as Entry));
+                    };
+                    RowBuilder::<(), Entry>::default().build(
                         n,
-                        fill,
+                        fill_stored,
                         &mut a.row_start,
                         &mut a.col,
                         &mut a.val,
@@ -618,7 +634,7 @@ mod tests {
                     for (c, v) in a.row(i) {
                         if c == j {
                             t.col.push(i as u32);
-                            t.val.push(v);
+                            t.val.push(v as Entry);
                         }
                     }
                 }

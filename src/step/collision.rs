@@ -32,7 +32,7 @@ pub fn collide<const D: usize>(
             }
             let mut hits = 0;
             for q in nb.range(i) {
-                let r = nb.r[q];
+                let r = nb.dist(q);
                 if r >= dist || r <= 0.0 {
                     continue;
                 }

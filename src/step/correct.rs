@@ -25,7 +25,7 @@ pub fn pressure_gradient<const D: usize>(
             let mut m = pi;
             for q in nb.range(i) {
                 let j = nb.j[q] as usize;
-                if ops.small.w(nb.r[q]) > 0.0 && p.carrier[j] {
+                if ops.small.w(nb.dist(q)) > 0.0 && p.carrier[j] {
                     m = m.min(p.pressure[j]);
                 }
             }
@@ -36,12 +36,12 @@ pub fn pressure_gradient<const D: usize>(
     let mut g = [0.0; D];
     let mut mat = [[0.0; D]; D];
     for q in nb.range(i) {
-        let w = ops.small.w(nb.r[q]);
+        let w = ops.small.w(nb.dist(q));
         let j = nb.j[q] as usize;
         if w == 0.0 || !p.carrier[j] {
             continue;
         }
-        let r = nb.r[q];
+        let r = nb.dist(q);
         let rij = dim::sub(&p.pos[j], &p.pos[i]);
         let dp = match kind {
             GradientKind::Symmetric => p.pressure[j] + pi,

@@ -19,7 +19,7 @@
 //! divergence then sums over fluid only.
 
 use crate::dim;
-use crate::linsolve::{SlicedMatrix, SolveReport, Solver, SolverError, SparseRows};
+use crate::linsolve::{Entry, SlicedMatrix, SolveReport, Solver, SolverError, SparseRows};
 use crate::method::{MethodParams, WallPressure};
 use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
@@ -78,6 +78,17 @@ pub struct PressureInputs<'a, const D: usize> {
 }
 
 /// Is `body` (a particle's body id; -1 for fluid, 0 the tank) one of the fixed blocks?
+/// The least stored [`Entry`] not below `x` (x positive): a diagonal rounded up keeps the
+/// stored matrix as diagonally dominant as the exact one, so it stays positive definite.
+fn stored_at_least(x: f64) -> f64 {
+    let e = x as Entry;
+    if f64::from(e) < x {
+        f64::from(e.next_up())
+    } else {
+        f64::from(e)
+    }
+}
+
 fn is_fixed_block(fixed_blocks: &[bool], body: i32) -> bool {
     usize::try_from(body).is_ok_and(|b| fixed_blocks.get(b) == Some(&true))
 }
@@ -164,7 +175,7 @@ impl PressureSystem {
                 (k, WallPressure::Solved) => k == Kind::Wall,
                 (_, WallPressure::Extrapolated) => nb.range(i).any(|q| {
                     let j = nb.j[q] as usize;
-                    ops.lap.w(nb.r[q]) > 0.0 && kind[j] == Kind::Fluid
+                    ops.lap.w(nb.dist(q)) > 0.0 && kind[j] == Kind::Fluid
                 }),
             };
         });
@@ -216,15 +227,21 @@ impl PressureSystem {
                 let mut diag_slot = None;
                 let mut anchor = false;
                 for q in nb.range(i) {
-                    let w = ops.lap.w(nb.r[q]);
+                    let w = ops.lap.w(nb.dist(q));
                     let j = nb.j[q] as usize;
                     if w == 0.0 || !p.carrier[j] {
                         continue;
                     }
-                    let a = coef * w;
-                    diag += a;
                     let uj = unknown[j];
                     anchor |= uj == NONE && w > 0.0;
+                    // an entry as the matrix stores it; the diagonal sums the stored entries,
+                    // so a row's sum is its anchors' and its compressibility's alone
+                    let a = if uj == NONE {
+                        coef * w
+                    } else {
+                        f64::from((coef * w) as Entry)
+                    };
+                    diag += a;
                     if uj != NONE {
                         if diag_slot.is_none() && uj > u as u32 {
                             diag_slot = Some(cols.len());
@@ -243,7 +260,7 @@ impl PressureSystem {
                         cols.len() - 1
                     }
                 };
-                vals[slot] = diag;
+                vals[slot] = stored_at_least(diag);
                 reached[u].store(anchor, Ordering::Relaxed);
             });
         let (rho, dt, gamma) = (inp.rho, inp.dt, method.gamma);
@@ -292,7 +309,7 @@ impl PressureSystem {
                     let mut s = 0.0;
                     for q in nb.range(i) {
                         let j = nb.j[q] as usize;
-                        if ops.lap.w(nb.r[q]) == 0.0 || !p.carrier[j] {
+                        if ops.lap.w(nb.dist(q)) == 0.0 || !p.carrier[j] {
                             continue;
                         }
                         let d = dim::sub(&p.pos[i], &p.pos[j]);
@@ -323,7 +340,7 @@ impl PressureSystem {
                             let absorbed = u_n.clamp(0.0, (d_n - l0).max(0.0) / dt);
                             term += (u_n - absorbed) * d_n;
                         }
-                        s += coef * ops.lap.w(nb.r[q]) * term;
+                        s += coef * ops.lap.w(nb.dist(q)) * term;
                     }
                     *b = rho / dt * s;
                 } else {

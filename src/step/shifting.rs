@@ -42,12 +42,12 @@ pub fn shift<const D: usize>(
             let mut grad_c = [0.0; D];
             let mut near_surface = pr.surface[i];
             for q in nb.range(i) {
-                let w = ops.small.w(nb.r[q]);
+                let w = ops.small.w(nb.dist(q));
                 if w == 0.0 {
                     continue;
                 }
                 let j = nb.j[q] as usize;
-                let r = nb.r[q];
+                let r = nb.dist(q);
                 let rij = dim::sub(&pr.pos[j], &pr.pos[i]);
                 dim::axpy(&mut grad_c, w / (r * r), &rij);
                 near_surface |=

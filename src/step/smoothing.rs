@@ -37,7 +37,7 @@ pub fn smooth<const D: usize>(
             if kind[i] == Kind::Fluid {
                 for q in nb.range(i) {
                     let j = nb.j[q] as usize;
-                    if kind[j] != Kind::Fluid || ops.small.w(nb.r[q]) <= 0.0 {
+                    if kind[j] != Kind::Fluid || ops.small.w(nb.dist(q)) <= 0.0 {
                         continue;
                     }
                     let mut d = dim::sub(&vel[j], &vel[i]);
@@ -50,7 +50,7 @@ pub fn smooth<const D: usize>(
                             d[a] -= lin;
                         }
                     }
-                    dim::axpy(&mut v, s * ops.small.w(nb.r[q]), &d);
+                    dim::axpy(&mut v, s * ops.small.w(nb.dist(q)), &d);
                 }
             }
             *out = v;

@@ -4,7 +4,7 @@
 //! and is rebuilt on schedule.
 
 use super::*;
-use crate::linsolve::{CgWork, CsrMatrix, cholesky_solve, conjugate_gradient, det_dot};
+use crate::linsolve::{CgWork, CsrMatrix, Entry, cholesky_solve, conjugate_gradient, det_dot};
 use crate::method::{SolverKind, SolverParams};
 
 /// The 5-point Laplacian on an m x m grid with Dirichlet boundaries (4 on the diagonal).
@@ -19,7 +19,7 @@ pub(crate) fn poisson(m: usize) -> CsrMatrix {
             let i = y * m + x;
             let mut push = |j: usize, v: f64| {
                 a.col.push(j as u32);
-                a.val.push(v);
+                a.val.push(v as Entry);
             };
             if y > 0 {
                 push(i - m, -1.0);
@@ -111,7 +111,10 @@ pub(crate) fn cg_against_direct(a: &CsrMatrix, b: &[f64]) -> (usize, f64) {
 fn v_cycle_is_symmetric_on_poisson() {
     let a = poisson(100);
     let asym = cycle_asymmetry(&a, &SaSettings::default());
-    assert!(asym < 1e-12, "asymmetry {asym:e}");
+    // the entries are stored in single precision, so A P, and with it each coarse matrix, is
+    // symmetric only to the rounding of an entry (6e-8): the cycle to 4e-12 here (1e-16
+    // with entries in double precision)
+    assert!(asym < 5e-11, "asymmetry {asym:e}");
 }
 
 #[test]
@@ -231,8 +234,8 @@ fn later_system(
             let j = a.col[q] as usize;
             if new_of[j] != u32::MAX {
                 b.col.push(new_of[j]);
-                b.val
-                    .push(a.val[q] * (1.0 + 0.05 * s[i]) * (1.0 + 0.05 * s[j]));
+                let v = f64::from(a.val[q]) * (1.0 + 0.05 * s[i]) * (1.0 + 0.05 * s[j]);
+                b.val.push(v as Entry);
             }
         }
         b.row_start.push(b.col.len());
@@ -311,7 +314,8 @@ fn a_carried_hierarchy_preconditions_a_later_system() {
     let (pq, qp) = (det_dot(&z1, &r2), det_dot(&r1, &z2));
     assert!(det_dot(&z1, &r1) > 0.0 && det_dot(&z2, &r2) > 0.0);
     assert!(
-        (pq - qp).abs() < 1e-12 * pq.abs().max(qp.abs()),
+        // (to the rounding of the stored entries, as in `v_cycle_is_symmetric_on_poisson`)
+        (pq - qp).abs() < 5e-11 * pq.abs().max(qp.abs()),
         "asymmetry {pq} {qp}"
     );
 }
