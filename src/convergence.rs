@@ -8,6 +8,11 @@
 //! p = ln(|f1 - f2| / |f2 - f3|) / ln(r), r = sqrt(h1 / h3) (the mean refinement ratio), and the
 //! Richardson estimate of the limit f3 + (f3 - f2) / (r^p - 1); a sign change of the differences
 //! (oscillating values) or a zero difference gives no order.
+//!
+//! With several members (`--members N`) each spacing is run N times, member m with its fluid's
+//! initial positions moved by 1e-6 l0 (`[initial.perturbation]`, member 0 unperturbed): a
+//! violent flow turns that into a different run, so a figure is given as its median over the
+//! members with their range, and the order is that of the medians.
 
 use crate::case::{Case, load_spec};
 use crate::error::RunError;
@@ -22,8 +27,12 @@ use std::path::Path;
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Figure {
     pub name: String,
-    /// By spacing (the order of `Study::l0`), NaN where a run lacks it.
+    /// By spacing (the order of `Study::l0`): the median over the members that have it (an
+    /// event such as `top_wet_s` may happen in some members only), NaN where none has.
     pub values: Vec<f64>,
+    /// By spacing: the least and the largest over the members.
+    pub min: Vec<f64>,
+    pub max: Vec<f64>,
     /// Observed order from the three finest spacings.
     pub order: Option<f64>,
     /// Richardson estimate of the limit l0 -> 0.
@@ -36,6 +45,9 @@ pub struct Study {
     pub case: String,
     /// Spacings, coarse to fine.
     pub l0: Vec<f64>,
+    /// Runs per spacing.
+    pub members: usize,
+    /// By spacing: the wall time of all its members.
     pub wall_s: Vec<f64>,
     pub status: Vec<String>,
     pub figures: Vec<Figure>,
@@ -101,12 +113,31 @@ pub fn observed_order(h: &[f64], v: &[f64]) -> (Option<f64>, Option<f64>) {
     (Some(p), limit)
 }
 
-/// Run `spec` (a preset or case file, with `sets`) at each spacing into `out/l0_<l0>/`, and write
+/// The median, least and largest of the finite `v` (NaN for none).
+fn spread(v: &[f64]) -> (f64, f64, f64) {
+    let mut v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN, f64::NAN);
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    let median = if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    };
+    (median, v[0], v[n - 1])
+}
+
+/// Run `spec` (a preset or case file, with `sets`) at each spacing, `members` times (member m
+/// perturbed as `[initial.perturbation] member = m`; 1: the case as given), into
+/// `out/l0_<l0>/` (`out/l0_<l0>/member_<m>/` with several members), and write
 /// `convergence.md`, `convergence.csv`, `convergence.json` and `plots/<figure>.png`.
 pub fn convergence(
     spec: &str,
     sets: &[String],
     l0s: &[f64],
+    members: usize,
     out: &Path,
     threads: usize,
     mut log: impl FnMut(&str),
@@ -114,50 +145,72 @@ pub fn convergence(
     let mut l0: Vec<f64> = l0s.to_vec();
     l0.sort_by(|a, b| b.total_cmp(a));
     l0.dedup();
-    let mut runs: Vec<BTreeMap<String, f64>> = vec![];
+    let members = members.max(1);
+    // by spacing, by member
+    let mut runs: Vec<Vec<BTreeMap<String, f64>>> = vec![];
     let (mut wall_s, mut status) = (vec![], vec![]);
     let mut name = String::new();
     for &h in &l0 {
-        let mut s = sets.to_vec();
-        s.push(format!("l0={h}"));
-        let case: Case = load_spec(spec, &s)?;
-        name = case.name.clone();
-        let dir = out.join(format!("l0_{h}"));
-        log(&format!("{}: l0 = {h} m into {}", case.name, dir.display()));
-        let opts = RunOptions {
-            out_dir: dir.clone(),
-            threads,
-            force: true,
-            ..Default::default()
-        };
-        match run_case(&case, &opts, &mut |_| {}) {
-            Ok(summary) => {
-                wall_s.push(summary.wall_time_s);
-                status.push(summary.status.clone());
-                runs.push(key_figures(&summary, &dir));
+        let (mut at_h, mut wall, mut states) = (vec![], 0.0, vec![]);
+        for m in 0..members {
+            let mut s = sets.to_vec();
+            s.push(format!("l0={h}"));
+            let mut dir = out.join(format!("l0_{h}"));
+            if members > 1 {
+                s.push(format!("initial.perturbation.member={m}"));
+                dir = dir.join(format!("member_{m}"));
             }
-            Err(e) => {
-                log(&format!("l0 = {h}: {e}"));
-                wall_s.push(f64::NAN);
-                status.push(format!("failed: {e}"));
-                runs.push(BTreeMap::new());
+            let case: Case = load_spec(spec, &s)?;
+            name = case.name.clone();
+            log(&format!("{}: l0 = {h} m into {}", case.name, dir.display()));
+            let opts = RunOptions {
+                out_dir: dir.clone(),
+                threads,
+                force: true,
+                ..Default::default()
+            };
+            match run_case(&case, &opts, &mut |_| {}) {
+                Ok(summary) => {
+                    wall += summary.wall_time_s;
+                    states.push(summary.status.clone());
+                    at_h.push(key_figures(&summary, &dir));
+                }
+                Err(e) => {
+                    log(&format!("l0 = {h}, member {m}: {e}"));
+                    wall = f64::NAN;
+                    states.push(format!("failed: {e}"));
+                }
             }
         }
+        states.dedup();
+        wall_s.push(wall);
+        status.push(states.join(", "));
+        runs.push(at_h);
     }
-    let mut names: Vec<String> = runs.iter().flat_map(|r| r.keys().cloned()).collect();
+    let mut names: Vec<String> = runs
+        .iter()
+        .flatten()
+        .flat_map(|r| r.keys().cloned())
+        .collect();
     names.sort();
     names.dedup();
     let figures: Vec<Figure> = names
         .into_iter()
         .map(|n| {
-            let values: Vec<f64> = runs
-                .iter()
-                .map(|r| r.get(&n).copied().unwrap_or(f64::NAN))
-                .collect();
+            let (mut values, mut min, mut max) = (vec![], vec![], vec![]);
+            for at_h in &runs {
+                let v: Vec<f64> = at_h.iter().filter_map(|r| r.get(&n).copied()).collect();
+                let (med, lo, hi) = spread(&v);
+                values.push(med);
+                min.push(lo);
+                max.push(hi);
+            }
             let (order, limit) = observed_order(&l0, &values);
             Figure {
                 name: n,
                 values,
+                min,
+                max,
                 order,
                 limit,
             }
@@ -166,6 +219,7 @@ pub fn convergence(
     let study = Study {
         case: name,
         l0,
+        members,
         wall_s,
         status,
         figures,
@@ -184,7 +238,16 @@ fn fmt(v: f64) -> String {
 
 fn write_study(out: &Path, s: &Study) -> std::io::Result<()> {
     std::fs::create_dir_all(out.join("plots"))?;
-    let mut md = format!("# Convergence: {}\n\n| figure |", s.case);
+    let mut md = format!("# Convergence: {}\n\n", s.case);
+    if s.members > 1 {
+        md.push_str(&format!(
+            "{} runs a spacing, each with its fluid's initial positions moved by up to 1e-6 l0 \
+             (member 0 unperturbed): the median of each figure, its range in brackets; the \
+             order and the limit are those of the medians.\n\n",
+            s.members
+        ));
+    }
+    md.push_str("| figure |");
     for h in &s.l0 {
         md.push_str(&format!(" l0 = {h} m |"));
     }
@@ -194,14 +257,23 @@ fn write_study(out: &Path, s: &Study) -> std::io::Result<()> {
     let mut csv = String::from("figure");
     for h in &s.l0 {
         csv.push_str(&format!(",l0_{h}"));
+        if s.members > 1 {
+            csv.push_str(&format!(",l0_{h}_min,l0_{h}_max"));
+        }
     }
     csv.push_str(",observed_order,richardson_limit\n");
     for f in &s.figures {
         md.push_str(&format!("| {} |", f.name));
         csv.push_str(&f.name);
-        for v in &f.values {
-            md.push_str(&format!(" {} |", fmt(*v)));
-            csv.push_str(&format!(",{v:e}"));
+        for (k, v) in f.values.iter().enumerate() {
+            if s.members > 1 {
+                let (lo, hi) = (f.min[k], f.max[k]);
+                md.push_str(&format!(" {} [{}, {}] |", fmt(*v), fmt(lo), fmt(hi)));
+                csv.push_str(&format!(",{v:e},{lo:e},{hi:e}"));
+            } else {
+                md.push_str(&format!(" {} |", fmt(*v)));
+                csv.push_str(&format!(",{v:e}"));
+            }
         }
         let o = f.order.map_or("—".into(), |p| format!("{p:.2}"));
         let l = f.limit.map_or("—".into(), fmt);
@@ -239,7 +311,7 @@ fn write_study(out: &Path, s: &Study) -> std::io::Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::observed_order;
+    use super::{observed_order, spread};
 
     #[test]
     fn a_second_order_sequence_has_order_two_and_its_limit() {
@@ -250,5 +322,12 @@ mod tests {
         assert!((lim.unwrap() - 1.0).abs() < 1e-12);
         // oscillating: no order
         assert_eq!(observed_order(&h, &[1.0, 2.0, 1.5]), (None, None));
+    }
+
+    #[test]
+    fn the_spread_of_members_is_their_median_and_range() {
+        assert_eq!(spread(&[3.0, 1.0, 2.0]), (2.0, 1.0, 3.0));
+        assert_eq!(spread(&[4.0, f64::NAN, 1.0, 2.0, 3.0]), (2.5, 1.0, 4.0));
+        assert!(spread(&[f64::NAN]).0.is_nan());
     }
 }

@@ -86,6 +86,10 @@ enum Command {
         /// Spacings (m), comma separated.
         #[arg(long, value_delimiter = ',', required = true)]
         l0: Vec<f64>,
+        /// Runs a spacing: each member's fluid starts moved by up to 1e-6 l0 (member 0 not at
+        /// all), and each figure is given as its median over the members with their range.
+        #[arg(long, default_value_t = 1)]
+        members: usize,
         /// Study folder (default: convergence-<case>-<timestamp>).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -239,12 +243,17 @@ fn main() -> ExitCode {
         Command::Convergence {
             case,
             l0,
+            members,
             out,
             set,
             threads,
         } => {
             if l0.iter().any(|h| !(h.is_finite() && *h > 0.0)) {
                 eprintln!("error: --l0: expected positive spacings, e.g. --l0 0.008,0.004,0.002");
+                return ExitCode::from(2);
+            }
+            if members == 0 {
+                eprintln!("error: --members: expected at least 1 run a spacing");
                 return ExitCode::from(2);
             }
             if let Err(e) = load(&case, &set) {
@@ -260,7 +269,7 @@ fn main() -> ExitCode {
             });
             let threads = threads
                 .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-            match mps::convergence::convergence(&case, &set, &l0, &out, threads, |m| {
+            match mps::convergence::convergence(&case, &set, &l0, members, &out, threads, |m| {
                 tracing::info!("{m}")
             }) {
                 Ok(s) => {

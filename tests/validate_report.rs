@@ -99,9 +99,16 @@ fn the_report_has_the_table_the_plots_and_the_verdict() {
 fn a_convergence_study_tabulates_figures_with_their_order() {
     let out = folder("convergence");
     let sets = ["end_time=0.1".to_string(), "output.interval=0".to_string()];
-    let s =
-        mps::convergence::convergence("still-water", &sets, &[0.016, 0.024, 0.02], &out, 2, |_| {})
-            .unwrap();
+    let s = mps::convergence::convergence(
+        "still-water",
+        &sets,
+        &[0.016, 0.024, 0.02],
+        1,
+        &out,
+        2,
+        |_| {},
+    )
+    .unwrap();
     assert_eq!(s.l0, vec![0.024, 0.02, 0.016], "coarse to fine");
     assert!(s.status.iter().all(|st| st == "completed"));
     let speed = s
@@ -117,5 +124,42 @@ fn a_convergence_study_tabulates_figures_with_their_order() {
     ));
     assert!(out.join("convergence.csv").is_file());
     assert!(out.join("plots/max_speed_end_m_per_s.png").is_file());
+    let _ = std::fs::remove_dir_all(out);
+}
+
+/// Several members a spacing: each run in its own folder, every figure's median within its
+/// range, and the perturbation of 1e-6 l0 enough to change the still tank's largest speed.
+#[test]
+fn an_ensemble_gives_each_figure_its_median_and_range() {
+    let out = folder("ensemble");
+    let sets = ["end_time=0.1".to_string(), "output.interval=0".to_string()];
+    let s = mps::convergence::convergence("still-water", &sets, &[0.024, 0.02], 3, &out, 2, |_| {})
+        .unwrap();
+    assert_eq!(s.members, 3);
+    for m in 0..3 {
+        assert!(
+            out.join(format!("l0_0.024/member_{m}/summary.json"))
+                .is_file()
+        );
+    }
+    for f in &s.figures {
+        for k in 0..2 {
+            if f.values[k].is_finite() {
+                assert!(
+                    f.min[k] <= f.values[k] && f.values[k] <= f.max[k],
+                    "{}",
+                    f.name
+                );
+            }
+        }
+    }
+    let speed = s
+        .figures
+        .iter()
+        .find(|f| f.name == "max_speed_end_m_per_s")
+        .unwrap();
+    assert!(speed.max[0] > speed.min[0], "the members differ: {speed:?}");
+    let md = std::fs::read_to_string(out.join("convergence.md")).unwrap();
+    assert!(md.contains("3 runs a spacing"));
     let _ = std::fs::remove_dir_all(out);
 }

@@ -70,6 +70,31 @@ fn tank_size<const D: usize>(case: &Case) -> Vec<f64> {
 }
 
 /// Build the particles of a validated case (the case's `dim` must equal D).
+/// Move every fluid particle by an offset of at most `amplitude` (m) along each axis, drawn
+/// from a hash of (`member`, particle, axis) (SplitMix64); member 0 moves nothing.
+fn perturb<const D: usize>(p: &mut Particles<D>, member: u32, amplitude: f64) {
+    if member == 0 {
+        return;
+    }
+    let mix = |mut z: u64| {
+        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    };
+    for i in 0..p.len() {
+        if p.kind[i] != Kind::Fluid {
+            continue;
+        }
+        for k in 0..D {
+            let h = mix(mix(u64::from(member)) ^ ((i as u64) << 2 | k as u64));
+            // uniform in [-1, 1)
+            let u = (h >> 11) as f64 / (1u64 << 52) as f64 - 1.0;
+            p.pos[i][k] += amplitude * u;
+        }
+    }
+}
+
 pub fn build<const D: usize>(case: &Case) -> Built<D> {
     assert_eq!(
         case.dim as usize, D,
@@ -141,6 +166,9 @@ pub fn build<const D: usize>(case: &Case) -> Built<D> {
         });
         apply_solitary(&mut p, &wave, init.crest);
     }
+    if let Some(pert) = case.initial.perturbation {
+        perturb(&mut p, pert.member, pert.amplitude * l0);
+    }
 
     // the tank: an open box of `layers` solid layers around the inner region
     let layers = case.wall_layers() as i64;
@@ -183,5 +211,47 @@ pub fn build<const D: usize>(case: &Case) -> Built<D> {
     Built {
         particles: p,
         bodies,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::build;
+    use crate::case::load_spec;
+    use crate::particles::Kind;
+
+    /// A member's offsets: none for member 0; for another, every fluid particle moved by at most
+    /// the amplitude along each axis, not all by zero, the same in a second build and other
+    /// than another member's; the solids where they were.
+    #[test]
+    fn a_perturbed_member_moves_its_fluid_by_at_most_the_amplitude() {
+        let built = |member: u32| {
+            let sets = [
+                "l0=0.02".to_string(),
+                format!("initial.perturbation.member={member}"),
+                "initial.perturbation.amplitude=1e-3".to_string(),
+            ];
+            build::<2>(&load_spec("still-water", &sets).expect("a case")).particles
+        };
+        let (base, one, again, two) = (built(0), built(1), built(1), built(2));
+        let amplitude = 1e-3 * 0.02;
+        let mut moved = 0;
+        for i in 0..base.len() {
+            let d = [0, 1].map(|k| one.pos[i][k] - base.pos[i][k]);
+            if base.kind[i] == Kind::Fluid {
+                assert!(
+                    d.iter().all(|x| x.abs() <= amplitude),
+                    "particle {i}: {d:?}"
+                );
+                moved += usize::from(d.iter().any(|&x| x != 0.0));
+            } else {
+                assert_eq!(d, [0.0, 0.0], "solid particle {i}");
+            }
+        }
+        assert!(moved > base.len() / 2, "{moved} of {} moved", base.len());
+        assert_eq!(one.pos, again.pos);
+        assert_ne!(one.pos, two.pos);
+        let plain = build::<2>(&load_spec("still-water", &["l0=0.02".into()]).unwrap()).particles;
+        assert_eq!(plain.pos, base.pos, "member 0 is the unperturbed case");
     }
 }

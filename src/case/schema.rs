@@ -148,6 +148,26 @@ pub enum Motion {
 pub struct InitialConditions {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub solitary: Option<SolitaryInit>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub perturbation: Option<Perturbation>,
+}
+
+/// One member of an ensemble of runs: every fluid particle's initial position moved by a
+/// pseudo-random offset of at most `amplitude` l0 along each axis, the same for the same
+/// member and particle on any machine and thread count. A violent flow (an impact) turns such
+/// a difference into a different run; the spread over members is the uncertainty of one run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Perturbation {
+    /// Which member: each has its own offsets; 0 moves nothing (the unperturbed run).
+    pub member: u32,
+    /// Largest offset along an axis, a fraction of l0 (at most 0.01).
+    #[serde(default = "default_perturbation_amplitude")]
+    pub amplitude: f64,
+}
+
+fn default_perturbation_amplitude() -> f64 {
+    1e-6
 }
 
 /// A solitary wave already in the tank: surface and velocity from the theory, crest at `crest`

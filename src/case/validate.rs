@@ -243,6 +243,17 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
             );
         }
     }
+    if let Some(pert) = &case.initial.perturbation
+        && !(pert.amplitude.is_finite() && pert.amplitude >= 0.0 && pert.amplitude <= 0.01)
+    {
+        return fail(
+            "initial.perturbation.amplitude",
+            format!(
+                "expected a fraction of l0 in [0, 0.01], found {}",
+                pert.amplitude
+            ),
+        );
+    }
     let mut names: Vec<&str> = vec![];
     if case.probes.front {
         names.push("front");
