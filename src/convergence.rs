@@ -33,6 +33,8 @@ pub struct Figure {
     /// By spacing: the least and the largest over the members.
     pub min: Vec<f64>,
     pub max: Vec<f64>,
+    /// By spacing: how many members have it.
+    pub count: Vec<usize>,
     /// Observed order from the three finest spacings.
     pub order: Option<f64>,
     /// Richardson estimate of the limit l0 -> 0.
@@ -197,13 +199,14 @@ pub fn convergence(
     let figures: Vec<Figure> = names
         .into_iter()
         .map(|n| {
-            let (mut values, mut min, mut max) = (vec![], vec![], vec![]);
+            let (mut values, mut min, mut max, mut count) = (vec![], vec![], vec![], vec![]);
             for at_h in &runs {
                 let v: Vec<f64> = at_h.iter().filter_map(|r| r.get(&n).copied()).collect();
                 let (med, lo, hi) = spread(&v);
                 values.push(med);
                 min.push(lo);
                 max.push(hi);
+                count.push(v.len());
             }
             let (order, limit) = observed_order(&l0, &values);
             Figure {
@@ -211,6 +214,7 @@ pub fn convergence(
                 values,
                 min,
                 max,
+                count,
                 order,
                 limit,
             }
@@ -242,7 +246,8 @@ fn write_study(out: &Path, s: &Study) -> std::io::Result<()> {
     if s.members > 1 {
         md.push_str(&format!(
             "{} runs a spacing, each with its fluid's initial positions moved by up to 1e-6 l0 \
-             (member 0 unperturbed): the median of each figure, its range in brackets; the \
+             (member 0 unperturbed): the median of each figure, its range in brackets (and how \
+             many members have it, where not all do: an event may happen in some only); the \
              order and the limit are those of the medians.\n\n",
             s.members
         ));
@@ -268,7 +273,12 @@ fn write_study(out: &Path, s: &Study) -> std::io::Result<()> {
         for (k, v) in f.values.iter().enumerate() {
             if s.members > 1 {
                 let (lo, hi) = (f.min[k], f.max[k]);
-                md.push_str(&format!(" {} [{}, {}] |", fmt(*v), fmt(lo), fmt(hi)));
+                let some = if f.count[k] < s.members {
+                    format!(" ({} of {})", f.count[k], s.members)
+                } else {
+                    String::new()
+                };
+                md.push_str(&format!(" {} [{}, {}]{some} |", fmt(*v), fmt(lo), fmt(hi)));
                 csv.push_str(&format!(",{v:e},{lo:e},{hi:e}"));
             } else {
                 md.push_str(&format!(" {} |", fmt(*v)));

@@ -151,6 +151,7 @@ fn an_ensemble_gives_each_figure_its_median_and_range() {
                     f.name
                 );
             }
+            assert!(f.count[k] <= 3, "{}", f.name);
         }
     }
     let speed = s
