@@ -54,7 +54,7 @@ const TABLE: &[Row] = &[
 // half a unit in their last printed digit (4 and 3 decimals). The solver's n0 and lambda are
 // summed over the lattice distances rounded to the precision the neighbour list stores them
 // in (`mps::neighbours::Distance`, single), so that a particle of an exact lattice has n = n0
-// to the last bit; the rounding moves n0 by up to 5.7e-6 (3D, re = 4.0), so the exact sums'
+// (to 1e-8, tests/operators.rs); the rounding moves n0 by up to 5.7e-6 (3D, re = 4.0), so the exact sums'
 // "round to the printed digits" no longer holds for every row.
 const TOL_N0: f64 = 1e-5;
 const TOL_LAMBDA: f64 = 1e-5;

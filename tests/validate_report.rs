@@ -151,7 +151,6 @@ fn an_ensemble_gives_each_figure_its_median_and_range() {
                     f.name
                 );
             }
-            assert!(f.count[k] <= 3, "{}", f.name);
         }
     }
     let speed = s
@@ -159,6 +158,7 @@ fn an_ensemble_gives_each_figure_its_median_and_range() {
         .iter()
         .find(|f| f.name == "max_speed_end_m_per_s")
         .unwrap();
+    assert_eq!(speed.count, vec![3, 3], "every member has it");
     assert!(speed.max[0] > speed.min[0], "the members differ: {speed:?}");
     let md = std::fs::read_to_string(out.join("convergence.md")).unwrap();
     assert!(md.contains("3 runs a spacing"));

@@ -69,7 +69,6 @@ fn tank_size<const D: usize>(case: &Case) -> Vec<f64> {
     s
 }
 
-/// Build the particles of a validated case (the case's `dim` must equal D).
 /// Move every fluid particle by an offset of at most `amplitude` (m) along each axis, drawn
 /// from a hash of (`member`, particle, axis) (SplitMix64); member 0 moves nothing.
 fn perturb<const D: usize>(p: &mut Particles<D>, member: u32, amplitude: f64) {
@@ -95,6 +94,7 @@ fn perturb<const D: usize>(p: &mut Particles<D>, member: u32, amplitude: f64) {
     }
 }
 
+/// Build the particles of a validated case (the case's `dim` must equal D).
 pub fn build<const D: usize>(case: &Case) -> Built<D> {
     assert_eq!(
         case.dim as usize, D,

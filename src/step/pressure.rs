@@ -77,7 +77,6 @@ pub struct PressureInputs<'a, const D: usize> {
     pub fixed_blocks: &'a [bool],
 }
 
-/// Is `body` (a particle's body id; -1 for fluid, 0 the tank) one of the fixed blocks?
 /// The least stored [`Entry`] not below `x` (x positive): a diagonal rounded up keeps the
 /// stored matrix as diagonally dominant as the exact one, so it stays positive definite.
 fn stored_at_least(x: f64) -> f64 {
@@ -89,6 +88,7 @@ fn stored_at_least(x: f64) -> f64 {
     }
 }
 
+/// Is `body` (a particle's body id; -1 for fluid, 0 the tank) one of the fixed blocks?
 fn is_fixed_block(fixed_blocks: &[bool], body: i32) -> bool {
     usize::try_from(body).is_ok_and(|b| fixed_blocks.get(b) == Some(&true))
 }
@@ -309,7 +309,8 @@ impl PressureSystem {
                     let mut s = 0.0;
                     for q in nb.range(i) {
                         let j = nb.j[q] as usize;
-                        if ops.lap.w(nb.dist(q)) == 0.0 || !p.carrier[j] {
+                        let w = ops.lap.w(nb.dist(q));
+                        if w == 0.0 || !p.carrier[j] {
                             continue;
                         }
                         let d = dim::sub(&p.pos[i], &p.pos[j]);
@@ -340,7 +341,7 @@ impl PressureSystem {
                             let absorbed = u_n.clamp(0.0, (d_n - l0).max(0.0) / dt);
                             term += (u_n - absorbed) * d_n;
                         }
-                        s += coef * ops.lap.w(nb.dist(q)) * term;
+                        s += coef * w * term;
                     }
                     *b = rho / dt * s;
                 } else {

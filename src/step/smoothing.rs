@@ -37,7 +37,8 @@ pub fn smooth<const D: usize>(
             if kind[i] == Kind::Fluid {
                 for q in nb.range(i) {
                     let j = nb.j[q] as usize;
-                    if kind[j] != Kind::Fluid || ops.small.w(nb.dist(q)) <= 0.0 {
+                    let w = ops.small.w(nb.dist(q));
+                    if kind[j] != Kind::Fluid || w <= 0.0 {
                         continue;
                     }
                     let mut d = dim::sub(&vel[j], &vel[i]);
@@ -50,7 +51,7 @@ pub fn smooth<const D: usize>(
                             d[a] -= lin;
                         }
                     }
-                    dim::axpy(&mut v, s * ops.small.w(nb.dist(q)), &d);
+                    dim::axpy(&mut v, s * w, &d);
                 }
             }
             *out = v;
