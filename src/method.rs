@@ -28,6 +28,19 @@ pub enum FilterForm {
     LinearExact,
 }
 
+/// The order the fluid particles are sorted into every `reorder_interval` steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ParticleOrder {
+    /// Cell index order of cells one l0 wide centred on the lattice, x fastest (rows, then
+    /// layers): the order the builder fills the lattice in, so a sort of the initial lattice
+    /// moves nothing and a later one puts back the particles that drifted into other cells.
+    Lattice,
+    /// Morton (Z) order of the neighbour-search cells, each cell's particles in their
+    /// previous order.
+    Morton,
+}
+
 /// Reference pressure subtracted in the difference forms of the gradient.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -335,6 +348,8 @@ pub struct MethodParams {
     /// Sort the fluid particles along the cells every this many steps (0: never). Changes
     /// only the order of sums, not the method.
     pub reorder_interval: usize,
+    /// The order of that sort.
+    pub reorder_order: ParticleOrder,
 }
 
 impl Default for MethodParams {
@@ -361,6 +376,7 @@ impl Default for MethodParams {
             wall_pressure: WallPressure::Extrapolated,
             solver: SolverParams::default(),
             reorder_interval: 20,
+            reorder_order: ParticleOrder::Lattice,
         }
     }
 }

@@ -13,7 +13,7 @@ use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
 use crate::particles::{Kind, Particles};
 use crate::step::pressure::{PressureInputs, PressureSystem};
-use crate::step::reorder::Reorder;
+use crate::step::reorder::{Ordering, Reorder};
 use crate::step::{clearance, collision, correct, predict, shifting, smoothing, surface, timestep};
 use crate::timing::{Laps, Stage, StageTimes};
 
@@ -252,7 +252,14 @@ impl<const D: usize> Simulation<D> {
         // the neighbour list of the last step is used up: renumber the fluid along the cells
         if m.reorder_interval > 0
             && self.step.is_multiple_of(m.reorder_interval)
-            && self.reorder.apply(&mut self.particles, self.nb.radius)
+            && self.reorder.apply(
+                &mut self.particles,
+                Ordering {
+                    order: m.reorder_order,
+                    l0: self.l0,
+                    search_cell: self.nb.radius,
+                },
+            )
         {
             self.pressure.solver.renumbered(&self.reorder.new_of_old);
         }

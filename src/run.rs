@@ -12,7 +12,7 @@ use crate::particles::Kind;
 use crate::pipeline::Simulation;
 use crate::probes::{
     BodyForce, DamBreakFront, FILTER_WINDOW, PressureProbe, Probe, ProbeContext, WaveGauge,
-    WettedTop, centred_moving_average, crest, force_unit, half_height_duration,
+    WettedTop, centred_moving_average, crest, force_unit, half_height_duration, probes_due,
 };
 use crate::step::timestep::land_on;
 use crate::waves::ExpectedWave;
@@ -133,6 +133,46 @@ fn force_events_prefix(case: &Case, n: usize) -> Option<String> {
     } else {
         Some(format!("{}_", block.name))
     }
+}
+
+/// A probe's rows: (time, values).
+pub type ProbeRows = Vec<(f64, Vec<f64>)>;
+
+/// Advance `sim` to `case.end_time` sampling `probes` as a run samples them, without writing
+/// anything (the tests' runs); each probe's rows, completed ([`Probe::finish`]).
+pub fn record_probes<const D: usize>(
+    case: &Case,
+    sim: &mut Simulation<D>,
+    probes: &mut [Box<dyn Probe<D>>],
+) -> Result<Vec<ProbeRows>, RunError> {
+    let (every, end) = (case.output.probe_interval, case.end_time);
+    let eps = 1e-9 * end.max(1.0);
+    let mut next = ((sim.time + eps) / every).floor().max(0.0) as usize;
+    let mut rows = vec![vec![]; probes.len()];
+    loop {
+        if probes_due(&mut next, sim.time, every, eps) {
+            let ctx = ProbeContext {
+                particles: &sim.particles,
+                l0: sim.l0,
+                time: sim.time,
+                sim: Some(sim),
+            };
+            for (p, r) in probes.iter_mut().zip(rows.iter_mut()) {
+                r.push((sim.time, p.sample(&ctx)));
+            }
+        }
+        if sim.time >= end - eps {
+            break;
+        }
+        sim.advance(land_on(sim.time, sim.courant_dt(), end))?;
+        if (sim.time - end).abs() <= eps {
+            sim.time = end;
+        }
+    }
+    for (p, r) in probes.iter_mut().zip(rows.iter_mut()) {
+        p.finish(r);
+    }
+    Ok(rows)
 }
 
 /// The probes a case asks for, a force probe on every solid (body id > 0) and, in 3D, the
@@ -401,7 +441,7 @@ fn run_dim<const D: usize>(
         loop {
             let t = sim.time;
             // outputs due now
-            if t + eps >= prog.n_probe as f64 * probe_every {
+            if probes_due(&mut prog.n_probe, t, probe_every, eps) {
                 let ctx = ProbeContext {
                     particles: &sim.particles,
                     l0: sim.l0,
@@ -412,7 +452,6 @@ fn run_dim<const D: usize>(
                     let row = pr.sample(&ctx);
                     h.push((t, row));
                 }
-                prog.n_probe += 1;
             }
             while prog.n_shot < shots.len() && shots[prog.n_shot] < t - eps {
                 prog.n_shot += 1; // before the start
@@ -470,7 +509,7 @@ fn run_dim<const D: usize>(
                     });
                 }
             }
-            let mut target = (prog.n_probe as f64 * probe_every).min(end);
+            let mut target = end;
             if out_every > 0.0 {
                 target = target.min(prog.n_out as f64 * out_every);
             }

@@ -308,8 +308,10 @@ fn iterations(params: &SolverParams, a: &CsrMatrix, b: &[f64]) -> usize {
 }
 
 /// In 3D the simulation's `cg-sa` (`auto`, with the 3D strength threshold `sa_theta_3d`)
-/// converges on the real matrix of a 3D dam break within twice the iterations of Ruge-Stueben
-/// (`cg-amg`; 12 against 7 here, each of its cycles far cheaper) and below 20 at 1e-8. (With the 2D
+/// converges on the real matrix of a 3D dam break within 2.5 times the iterations of
+/// Ruge-Stueben (`cg-amg`; each of its cycles is far cheaper) and below 20 at 1e-8: 15 against 7
+/// here with the particles in the builder's lattice order (the default order since stop 25;
+/// the greedy aggregation follows the index order), 12 in the Morton order of stop 24. (With the 2D
 /// threshold 0.08 the 3D interior has hardly a strong connection: the face neighbours sit at
 /// 0.076 of sqrt(a_ii a_jj) on the lattice, and the solve took 55 iterations against 11 on the
 /// 3D plate case, stop 22.)
@@ -349,5 +351,8 @@ fn three_d_smoothed_aggregation_converges_like_ruge_stueben() {
         "3D, {} unknowns: cg-sa {sa} iterations (with the 2D threshold {flat}), cg-amg {rs}",
         m.n
     );
-    assert!(sa < 20 && sa <= 2 * rs, "cg-sa {sa} against cg-amg {rs}");
+    assert!(
+        sa < 20 && 2 * sa <= 5 * rs,
+        "cg-sa {sa} against cg-amg {rs}"
+    );
 }

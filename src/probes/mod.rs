@@ -18,6 +18,20 @@ pub use wetted::{STRIP_FRACTION, WetFrame, WetMaps, WettedTop, u_shape_time};
 use crate::particles::Particles;
 use crate::pipeline::Simulation;
 
+/// When the probes are sampled: at the end of the first step that reaches each multiple of
+/// the probe interval, with that step's own time in `time_s`. The steps are not shortened for
+/// the probes (only for the outputs, the snapshot times and the end): at the paper's 2 mm a
+/// 2 ms interval would otherwise cut every sixth step short, 13 % more steps. `next` counts
+/// the multiples; true when the probes are due at `t`, and `next` then moves past `t` (one
+/// sample for a step that passes several multiples).
+pub fn probes_due(next: &mut usize, t: f64, every: f64, eps: f64) -> bool {
+    if every.is_nan() || every <= 0.0 || t + eps < *next as f64 * every {
+        return false;
+    }
+    *next = ((t + eps) / every).floor() as usize + 1;
+    true
+}
+
 /// What a probe sees at a sample time.
 pub struct ProbeContext<'a, const D: usize> {
     pub particles: &'a Particles<D>,
@@ -59,4 +73,34 @@ pub trait Probe<const D: usize>: Send {
     }
     /// Put back what [`Probe::state`] returned.
     fn restore(&mut self, _state: &[f64]) {}
+}
+
+#[cfg(test)]
+mod tests {
+    use super::probes_due;
+
+    #[test]
+    fn probes_are_due_once_per_interval_at_the_first_step_reaching_it() {
+        let (every, eps) = (0.002, 1e-9);
+        let mut next = 0;
+        let mut times = vec![];
+        let mut t = 0.0;
+        while t < 0.011 {
+            if probes_due(&mut next, t, every, eps) {
+                times.push(t);
+            }
+            t += 0.00075;
+        }
+        // steps of 0.75 ms: the first at or after 0, 2, 4, 6, 8 and 10 ms
+        let want = [0.0, 2.25e-3, 4.5e-3, 6.0e-3, 8.25e-3, 10.5e-3];
+        assert_eq!(times.len(), want.len(), "{times:?}");
+        for (a, b) in times.iter().zip(want) {
+            assert!((a - b).abs() < 1e-12, "{times:?}");
+        }
+        // a step passing two multiples gives one sample, and the count moves past both
+        let mut next = 1;
+        assert!(probes_due(&mut next, 0.0051, every, eps));
+        assert_eq!(next, 3);
+        assert!(!probes_due(&mut next, 0.0059, every, eps));
+    }
 }

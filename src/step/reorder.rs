@@ -1,8 +1,11 @@
-//! Particle reordering along the cells (Morton order of the neighbour-search cells), so that
-//! neighbours lie close in memory. Only the fluid slots are permuted among themselves: solid
-//! particles keep their indices, so body member lists and solid probes stay valid.
+//! Particle reordering along the cells, so that neighbours lie close in memory: the cell index
+//! order of cells one l0 wide on the lattice (the builder's own order, rows then layers), or
+//! the Morton order of the neighbour-search cells. Only the fluid slots are permuted among
+//! themselves: solid particles keep their indices, so body member lists and solid probes stay
+//! valid.
 
 use crate::dim::Vector;
+use crate::method::ParticleOrder;
 use crate::particles::{Kind, Particles};
 
 /// Interleave the bits of the D cell coordinates (each below 2^(64/D)).
@@ -17,6 +20,22 @@ fn morton<const D: usize>(c: [u64; D]) -> u64 {
     code
 }
 
+/// The cell index of coordinates `c` (each below 2^(64/D)): x fastest, the last axis slowest.
+fn cell_index<const D: usize>(c: [u64; D]) -> u64 {
+    let bits = 64 / D as u32;
+    c.iter().rev().fold(0u64, |key, &ck| (key << bits) | ck)
+}
+
+/// How the sort keys are made.
+#[derive(Debug, Clone, Copy)]
+pub struct Ordering {
+    pub order: ParticleOrder,
+    /// The lattice spacing (m).
+    pub l0: f64,
+    /// The neighbour-search cell width (m).
+    pub search_cell: f64,
+}
+
 /// Reusable buffers of the reordering.
 #[derive(Debug, Clone, Default)]
 pub struct Reorder {
@@ -29,9 +48,10 @@ pub struct Reorder {
 }
 
 impl Reorder {
-    /// Sort the fluid particles by the Morton code of their cell (cells `cell` wide); returns
-    /// whether any particle moved. The order is a pure function of the positions.
-    pub fn apply<const D: usize>(&mut self, p: &mut Particles<D>, cell: f64) -> bool {
+    /// Sort the fluid particles in the order `how` says, ties in their present order; returns
+    /// whether any particle moved. The order is a pure function of the positions and the
+    /// present order.
+    pub fn apply<const D: usize>(&mut self, p: &mut Particles<D>, how: Ordering) -> bool {
         let n = p.len();
         let mut lo = [f64::INFINITY; D];
         for (x, k) in p.pos.iter().zip(&p.kind) {
@@ -50,7 +70,11 @@ impl Reorder {
                 continue;
             }
             self.slots.push(i as u32);
-            self.keys.push((cell_key(&p.pos[i], &lo, cell), i as u32));
+            let key = match how.order {
+                ParticleOrder::Lattice => cell_index(lattice_cell(&p.pos[i], &lo, how.l0)),
+                ParticleOrder::Morton => morton(cell_coords(&p.pos[i], &lo, how.search_cell)),
+            };
+            self.keys.push((key, i as u32));
         }
         // stable in the old index: deterministic
         self.keys.sort_unstable();
@@ -89,8 +113,8 @@ fn permute<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
     v.extend(order.iter().map(|&o| old[o as usize]));
 }
 
-/// The Morton key of the cell (`cell` wide, counted from `lo`) holding `x`.
-pub fn cell_key<const D: usize>(x: &Vector<D>, lo: &Vector<D>, cell: f64) -> u64 {
+/// The coordinates of the cell (`cell` wide, counted from `lo`) holding `x`.
+fn cell_coords<const D: usize>(x: &Vector<D>, lo: &Vector<D>, cell: f64) -> [u64; D] {
     let max_coord = (1u64 << (64 / D as u32)) - 1;
     let mut c = [0u64; D];
     for d in 0..D {
@@ -102,7 +126,17 @@ pub fn cell_key<const D: usize>(x: &Vector<D>, lo: &Vector<D>, cell: f64) -> u64
             0
         };
     }
-    morton(c)
+    c
+}
+
+/// The coordinates of the lattice cell holding `x`: cells `l0` wide whose centres are the
+/// lattice points (k + 1/2) l0 of the builder, counted from the one holding `lo`.
+fn lattice_cell<const D: usize>(x: &Vector<D>, lo: &Vector<D>, l0: f64) -> [u64; D] {
+    let mut first = [0.0; D];
+    for d in 0..D {
+        first[d] = (lo[d] / l0).floor() * l0;
+    }
+    cell_coords(x, &first, l0)
 }
 
 #[cfg(test)]
@@ -118,36 +152,84 @@ mod tests {
     }
 
     #[test]
+    fn cell_index_runs_x_fastest() {
+        assert_eq!(cell_index::<2>([3, 0]), 3);
+        assert_eq!(cell_index::<2>([0, 1]), 1 << 32);
+        assert!(cell_index::<3>([5, 0, 0]) < cell_index::<3>([0, 1, 0]));
+        assert!(cell_index::<3>([0, 7, 0]) < cell_index::<3>([0, 0, 1]));
+    }
+
+    fn how(order: ParticleOrder) -> Ordering {
+        Ordering {
+            order,
+            l0: 1.0,
+            search_cell: 1.0,
+        }
+    }
+
+    #[test]
     fn fluid_is_sorted_and_solids_stay() {
+        for order in [ParticleOrder::Lattice, ParticleOrder::Morton] {
+            let mut p = Particles::<2>::default();
+            // solids at 0 and 3, fluid in reverse spatial order elsewhere
+            p.push([5.0, 0.0], Kind::Wall, 0, [0.0, 1.0]);
+            p.push([3.5, 3.5], Kind::Fluid, -1, [0.0; 2]);
+            p.push([2.5, 2.5], Kind::Fluid, -1, [0.0; 2]);
+            p.push([6.0, 0.0], Kind::Dummy, 0, [0.0, 1.0]);
+            p.push([0.5, 0.5], Kind::Fluid, -1, [0.0; 2]);
+            for (i, pr) in p.pressure.iter_mut().enumerate() {
+                *pr = i as f64;
+            }
+            let before = p.clone();
+            let mut r = Reorder::default();
+            assert!(r.apply(&mut p, how(order)));
+            assert_eq!(p.pos[0], [5.0, 0.0]);
+            assert_eq!(p.pos[3], [6.0, 0.0]);
+            let fluid: Vec<[f64; 2]> = [1, 2, 4].iter().map(|&i| p.pos[i]).collect();
+            assert_eq!(fluid, [[0.5, 0.5], [2.5, 2.5], [3.5, 3.5]], "{order:?}");
+            // every field moved together, and the maps are inverse
+            for new in 0..p.len() {
+                let old = r.old_of_new[new] as usize;
+                assert_eq!(p.pos[new], before.pos[old]);
+                assert_eq!(p.pressure[new], before.pressure[old]);
+                assert_eq!(r.new_of_old[old] as usize, new);
+            }
+            // a sorted set does not move again
+            assert!(!r.apply(&mut p, how(order)));
+        }
+    }
+
+    #[test]
+    fn the_lattice_order_is_the_builders_and_takes_back_a_drifted_particle() {
+        // a 5 x 3 block filled x fastest, as the builder does, away from the origin
+        let l0 = 0.01;
         let mut p = Particles::<2>::default();
-        // solids at 0 and 3, fluid in reverse spatial order elsewhere
-        p.push([5.0, 0.0], Kind::Wall, 0, [0.0, 1.0]);
-        p.push([3.0, 3.0], Kind::Fluid, -1, [0.0; 2]);
-        p.push([2.0, 2.0], Kind::Fluid, -1, [0.0; 2]);
-        p.push([6.0, 0.0], Kind::Dummy, 0, [0.0, 1.0]);
-        p.push([0.0, 0.0], Kind::Fluid, -1, [0.0; 2]);
-        for (i, pr) in p.pressure.iter_mut().enumerate() {
-            *pr = i as f64;
+        for k in 0..3 {
+            for i in 0..5 {
+                let x = [(i as f64 + 30.5) * l0, (k as f64 + 7.5) * l0];
+                p.push(x, Kind::Fluid, -1, [0.0; 2]);
+            }
         }
-        let before = p.clone();
+        let how = Ordering {
+            order: ParticleOrder::Lattice,
+            l0,
+            search_cell: 2.1 * l0,
+        };
         let mut r = Reorder::default();
-        assert!(r.apply(&mut p, 1.0));
-        assert_eq!(p.pos[0], [5.0, 0.0]);
-        assert_eq!(p.pos[3], [6.0, 0.0]);
-        let lo = [0.0, 0.0];
-        let keys: Vec<u64> = [1, 2, 4]
-            .iter()
-            .map(|&i| cell_key(&p.pos[i], &lo, 1.0))
-            .collect();
-        assert!(keys.windows(2).all(|w| w[0] <= w[1]), "{keys:?}");
-        // every field moved together, and the maps are inverse
-        for new in 0..p.len() {
-            let old = r.old_of_new[new] as usize;
-            assert_eq!(p.pos[new], before.pos[old]);
-            assert_eq!(p.pressure[new], before.pressure[old]);
-            assert_eq!(r.new_of_old[old] as usize, new);
+        assert!(
+            !r.apply(&mut p, how),
+            "the builder's lattice is already in order"
+        );
+        // jiggled by up to 0.4 l0 it stays in order
+        for (i, x) in p.pos.iter_mut().enumerate() {
+            x[0] += 0.4 * l0 * ((i * 7 % 5) as f64 / 2.0 - 1.0);
+            x[1] -= 0.4 * l0 * ((i * 3 % 5) as f64 / 2.0 - 1.0);
         }
-        // a sorted set does not move again
-        assert!(!r.apply(&mut p, 1.0));
+        assert!(!r.apply(&mut p, how));
+        // particle 2 (row 0) drifts up into row 1, between its particles 6 and 7
+        p.pos[2] = [32.6 * l0, 8.4 * l0];
+        assert!(r.apply(&mut p, how));
+        assert_eq!(r.new_of_old[2], 6);
+        assert_eq!(&r.old_of_new[4..7], &[5, 6, 2]);
     }
 }

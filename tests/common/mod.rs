@@ -4,7 +4,7 @@
 use mps::case::Case;
 use mps::particles::Kind;
 use mps::pipeline::Simulation;
-use mps::probes::WaveGauge;
+use mps::probes::{WaveGauge, probes_due};
 use mps::step::timestep::land_on;
 
 /// Martin & Moyce (1952) surge front, shared with `mps validate`.
@@ -58,23 +58,22 @@ pub fn gauge_records<const D: usize>(
         .map(|&s| WaveGauge::new("g", s, depth, sim.method.re_number_density))
         .collect();
     let mut records = vec![vec![]; stations.len()];
-    let mut k = 0usize;
+    // sampled as a run samples its probes: at the first step reaching each multiple of `every`
+    let mut next = 0usize;
     loop {
-        if sim.time + 1e-9 >= k as f64 * every {
+        if probes_due(&mut next, sim.time, every, 1e-9) {
             for (g, r) in gauges.iter_mut().zip(records.iter_mut()) {
                 r.push((sim.time, g.column_height(&sim.particles, sim.l0) - depth));
             }
             check(sim);
-            k += 1;
         }
         if sim.time >= end - 1e-9 {
             return records;
         }
-        let target = k as f64 * every;
-        let dt = land_on(sim.time, sim.courant_dt(), target);
+        let dt = land_on(sim.time, sim.courant_dt(), end);
         sim.advance(dt).expect("the step succeeds");
-        if (sim.time - target).abs() < 1e-9 {
-            sim.time = target;
+        if (sim.time - end).abs() < 1e-9 {
+            sim.time = end;
         }
     }
 }

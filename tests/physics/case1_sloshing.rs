@@ -30,19 +30,42 @@ fn first_sloshing_mode_has_the_linear_period() {
             }
         }
         let rec = gauge_records(&mut sim, d, 4.0, 0.002, &[[0.04, 0.0]], |_| {}).remove(0);
-        // zero crossings of eta; a period spans three of them
-        let mut cross = vec![];
+        // zero crossings of eta (particle noise near zero can cross twice within a few
+        // samples: crossings closer than a tenth of the period are one, at their mean)
+        let mut cross: Vec<f64> = vec![];
+        let mut group: Vec<f64> = vec![];
         for w in rec.windows(2) {
             let ((t0, a), (t1, b)) = (w[0], w[1]);
             if (a > 0.0) != (b > 0.0) {
-                cross.push(t0 + (0.0 - a) * (t1 - t0) / (b - a));
+                let t = t0 + (0.0 - a) * (t1 - t0) / (b - a);
+                if group.last().is_some_and(|&g| t - g > 0.1 * period) {
+                    cross.push(group.iter().sum::<f64>() / group.len() as f64);
+                    group.clear();
+                }
+                group.push(t);
             }
+        }
+        if !group.is_empty() {
+            cross.push(group.iter().sum::<f64>() / group.len() as f64);
         }
         assert!(
             cross.len() >= 7,
             "at least three periods: crossings {cross:?}"
         );
-        let measured = (cross[cross.len() - 1] - cross[0]) / ((cross.len() - 1) as f64 / 2.0);
+        // the half period is the least-squares slope of the crossing times against their count:
+        // every crossing counts, so one crossing's timing noise (the surface is read on 5 mm
+        // particles: +-25 ms at a crossing) moves the period by well under 1 %
+        let n = cross.len() as f64;
+        let kbar = (n - 1.0) / 2.0;
+        let tbar = cross.iter().sum::<f64>() / n;
+        let (sxy, sxx) = cross
+            .iter()
+            .enumerate()
+            .fold((0.0, 0.0), |(sxy, sxx), (k, &t)| {
+                let dk = k as f64 - kbar;
+                (sxy + dk * (t - tbar), sxx + dk * dk)
+            });
+        let measured = 2.0 * sxy / sxx;
         let peak = |from: f64, to: f64| {
             rec.iter()
                 .filter(|r| r.0 >= from && r.0 < to)
@@ -55,7 +78,10 @@ fn first_sloshing_mode_has_the_linear_period() {
          amplitude {first:.5} m in the first second, {last:.5} m in the last",
             2.0 * PI / (k * (g * d).sqrt())
         );
-        // measured: 1.013 s (-0.4 %), amplitude -10 % (1.95 mm in the first second, 1.75 in the last)
+        // measured (stop 25): 1.0027 s (-1.5 %), amplitude +3.5 % (1.97 mm in the first second,
+        // 2.04 in the last); with `method.dt_max` from 0.47 to 0.90 ms 1.005-1.012 s and -9 % to
+        // +3 %: the period is 1 % short and the mode hardly damped. (The first and last crossings
+        // alone, the reading before stop 25, scatter over 0.994-1.022 s with the time step.)
         assert!(
             (measured / period - 1.0).abs() < 0.02,
             "period {measured} vs linear theory {period}"

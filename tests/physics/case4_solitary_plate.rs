@@ -29,9 +29,8 @@ use mps::case::Case;
 use mps::case::presets::{PLATE_PAPER_TIMES, solitary_plate_near};
 use mps::particles::Kind;
 use mps::pipeline::Simulation;
-use mps::probes::{Probe, ProbeContext};
-use mps::run::case_probes;
-use mps::step::timestep::land_on;
+use mps::probes::Probe;
+use mps::run::{ProbeRows, case_probes, record_probes};
 use mps::validate::plate::{fall_after_top_wet, force_before_contact};
 
 const L0: f64 = 0.004;
@@ -43,44 +42,16 @@ const BEFORE_CONTACT: f64 = 0.01;
 /// The two force forms at the Fz peak: the target.
 const REACTION_AGREEMENT: f64 = 0.15;
 
-/// A probe's rows: (time, values).
-type Rows = Vec<(f64, Vec<f64>)>;
-
 /// Run with the case's probes as a run does; returns the plate's completed rows and events.
-fn run_plate(case: &Case, sim: &mut Simulation<2>) -> (Rows, Vec<(String, f64)>) {
+fn run_plate(case: &Case, sim: &mut Simulation<2>) -> (ProbeRows, Vec<(String, f64)>) {
     let mut probes: Vec<Box<dyn Probe<2>>> = case_probes::<2>(case);
     let k = probes
         .iter()
         .position(|p| p.name() == "force_plate")
         .expect("a force probe on the plate");
-    let every = case.output.probe_interval;
-    let mut rows = vec![];
-    // the first sample at the start time (the near variant's clock starts at 1.30 s)
-    let mut n = (sim.time / every).round() as usize;
-    loop {
-        if sim.time + 1e-9 >= n as f64 * every {
-            let ctx = ProbeContext {
-                particles: &sim.particles,
-                l0: sim.l0,
-                time: sim.time,
-                sim: Some(sim),
-            };
-            rows.push((sim.time, probes[k].sample(&ctx)));
-            n += 1;
-        }
-        if sim.time >= case.end_time - 1e-9 {
-            break;
-        }
-        let target = n as f64 * every;
-        let dt = land_on(sim.time, sim.courant_dt(), target);
-        sim.advance(dt).expect("the step succeeds");
-        if (sim.time - target).abs() < 1e-9 {
-            sim.time = target;
-        }
-    }
-    probes[k].finish(&mut rows);
-    let events = probes[k].events(&rows);
-    (rows, events)
+    let mut rows = record_probes(case, sim, &mut probes).expect("the run succeeds");
+    let events = probes[k].events(&rows[k]);
+    (rows.swap_remove(k), events)
 }
 
 fn event(events: &[(String, f64)], name: &str) -> f64 {

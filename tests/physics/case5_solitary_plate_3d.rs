@@ -27,9 +27,8 @@ use mps::case::Case;
 use mps::case::presets::solitary_plate_near_at;
 use mps::particles::Kind;
 use mps::pipeline::Simulation;
-use mps::probes::{Probe, ProbeContext};
-use mps::run::case_probes;
-use mps::step::timestep::land_on;
+use mps::probes::Probe;
+use mps::run::{ProbeRows, case_probes, record_probes};
 
 const L0: f64 = 0.0125;
 const START: f64 = 1.35;
@@ -47,11 +46,8 @@ fn case(dim: u8) -> Case {
     c
 }
 
-/// A probe's rows: (time, values).
-type Rows = Vec<(f64, Vec<f64>)>;
-
 /// A probe's name, completed rows and summary events.
-type ProbeRecord = (String, Rows, Vec<(String, f64)>);
+type ProbeRecord = (String, ProbeRows, Vec<(String, f64)>);
 
 /// What a run of the case gave: per probe, its record.
 struct Outcome {
@@ -82,32 +78,7 @@ fn run<const D: usize>(case: &Case) -> Outcome {
     let mut sim: Simulation<D> = simulation::<D>(case);
     let fluid0 = fluid_count(&sim);
     let mut probes: Vec<Box<dyn Probe<D>>> = case_probes::<D>(case);
-    let mut rows: Vec<Rows> = vec![vec![]; probes.len()];
-    let every = case.output.probe_interval;
-    let mut n = (sim.time / every - 1e-9).ceil() as usize;
-    loop {
-        if sim.time + 1e-9 >= n as f64 * every {
-            let ctx = ProbeContext {
-                particles: &sim.particles,
-                l0: sim.l0,
-                time: sim.time,
-                sim: Some(&sim),
-            };
-            for (p, r) in probes.iter_mut().zip(rows.iter_mut()) {
-                r.push((sim.time, p.sample(&ctx)));
-            }
-            n += 1;
-        }
-        if sim.time >= case.end_time - 1e-9 {
-            break;
-        }
-        let target = (n as f64 * every).min(case.end_time);
-        let dt = land_on(sim.time, sim.courant_dt(), target);
-        sim.advance(dt).expect("the step succeeds");
-        if (sim.time - target).abs() < 1e-9 {
-            sim.time = target;
-        }
-    }
+    let rows = record_probes(case, &mut sim, &mut probes).expect("the run succeeds");
     let plate = &case.solid[0];
     let p = &sim.particles;
     let inside_plate = (0..p.len())
@@ -121,8 +92,7 @@ fn run<const D: usize>(case: &Case) -> Outcome {
     let probes = probes
         .iter_mut()
         .zip(rows)
-        .map(|(p, mut r)| {
-            p.finish(&mut r);
+        .map(|(p, r)| {
             let ev = p.events(&r);
             (p.name().to_string(), r, ev)
         })
