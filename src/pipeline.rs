@@ -13,7 +13,7 @@ use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
 use crate::particles::{Kind, Particles};
 use crate::step::pressure::{PressureInputs, PressureSystem};
-use crate::step::reorder::{Ordering, Reorder};
+use crate::step::reorder::{Reorder, SortKeys};
 use crate::step::{clearance, collision, correct, predict, shifting, smoothing, surface, timestep};
 use crate::timing::{Laps, Stage, StageTimes};
 
@@ -254,7 +254,7 @@ impl<const D: usize> Simulation<D> {
             && self.step.is_multiple_of(m.reorder_interval)
             && self.reorder.apply(
                 &mut self.particles,
-                Ordering {
+                SortKeys {
                     order: m.reorder_order,
                     l0: self.l0,
                     search_cell: self.nb.radius,

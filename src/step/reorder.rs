@@ -26,9 +26,9 @@ fn cell_index<const D: usize>(c: [u64; D]) -> u64 {
     c.iter().rev().fold(0u64, |key, &ck| (key << bits) | ck)
 }
 
-/// How the sort keys are made.
+/// What the sort keys are made from: the order and the two cell widths it may use.
 #[derive(Debug, Clone, Copy)]
-pub struct Ordering {
+pub struct SortKeys {
     pub order: ParticleOrder,
     /// The lattice spacing (m).
     pub l0: f64,
@@ -51,7 +51,7 @@ impl Reorder {
     /// Sort the fluid particles in the order `how` says, ties in their present order; returns
     /// whether any particle moved. The order is a pure function of the positions and the
     /// present order.
-    pub fn apply<const D: usize>(&mut self, p: &mut Particles<D>, how: Ordering) -> bool {
+    pub fn apply<const D: usize>(&mut self, p: &mut Particles<D>, how: SortKeys) -> bool {
         let n = p.len();
         let mut lo = [f64::INFINITY; D];
         for (x, k) in p.pos.iter().zip(&p.kind) {
@@ -159,8 +159,8 @@ mod tests {
         assert!(cell_index::<3>([0, 7, 0]) < cell_index::<3>([0, 0, 1]));
     }
 
-    fn how(order: ParticleOrder) -> Ordering {
-        Ordering {
+    fn how(order: ParticleOrder) -> SortKeys {
+        SortKeys {
             order,
             l0: 1.0,
             search_cell: 1.0,
@@ -210,7 +210,7 @@ mod tests {
                 p.push(x, Kind::Fluid, -1, [0.0; 2]);
             }
         }
-        let how = Ordering {
+        let how = SortKeys {
             order: ParticleOrder::Lattice,
             l0,
             search_cell: 2.1 * l0,
