@@ -10,7 +10,8 @@
 //! (oscillating values) or a zero difference gives no order.
 //!
 //! With several members (`--members N`) each spacing is run N times, member m with its fluid's
-//! initial positions moved by 1e-6 l0 (`[initial.perturbation]`, member 0 unperturbed): a
+//! initial positions moved by up to `initial.perturbation.amplitude` l0 (1e-6 unless set;
+//! member 0 unperturbed): a
 //! violent flow turns that into a different run, so a figure is given as its median over the
 //! members with their range, and the order is that of the medians.
 
@@ -49,6 +50,9 @@ pub struct Study {
     pub l0: Vec<f64>,
     /// Runs per spacing.
     pub members: usize,
+    /// The members' largest initial offset, a fraction of l0 (`initial.perturbation.amplitude`
+    /// of their case); None with one member.
+    pub amplitude: Option<f64>,
     /// By spacing: the wall time of all its members.
     pub wall_s: Vec<f64>,
     pub status: Vec<String>,
@@ -152,6 +156,7 @@ pub fn convergence(
     let mut runs: Vec<Vec<BTreeMap<String, f64>>> = vec![];
     let (mut wall_s, mut status) = (vec![], vec![]);
     let mut name = String::new();
+    let mut amplitude = None;
     for &h in &l0 {
         let (mut at_h, mut wall, mut states) = (vec![], 0.0, vec![]);
         for m in 0..members {
@@ -164,6 +169,9 @@ pub fn convergence(
             }
             let case: Case = load_spec(spec, &s)?;
             name = case.name.clone();
+            if members > 1 {
+                amplitude = case.initial.perturbation.map(|p| p.amplitude);
+            }
             log(&format!("{}: l0 = {h} m into {}", case.name, dir.display()));
             let opts = RunOptions {
                 out_dir: dir.clone(),
@@ -224,6 +232,7 @@ pub fn convergence(
         case: name,
         l0,
         members,
+        amplitude,
         wall_s,
         status,
         figures,
@@ -245,11 +254,12 @@ fn write_study(out: &Path, s: &Study) -> std::io::Result<()> {
     let mut md = format!("# Convergence: {}\n\n", s.case);
     if s.members > 1 {
         md.push_str(&format!(
-            "{} runs a spacing, each with its fluid's initial positions moved by up to 1e-6 l0 \
+            "{} runs a spacing, each with its fluid's initial positions moved by up to {:e} l0 \
              (member 0 unperturbed): the median of each figure, its range in brackets (and how \
              many members have it, where not all do: an event may happen in some only); the \
              order and the limit are those of the medians.\n\n",
-            s.members
+            s.members,
+            s.amplitude.unwrap_or(f64::NAN)
         ));
     }
     md.push_str("| figure |");

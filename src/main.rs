@@ -86,8 +86,9 @@ enum Command {
         /// Spacings (m), comma separated.
         #[arg(long, value_delimiter = ',', required = true)]
         l0: Vec<f64>,
-        /// Runs a spacing: each member's fluid starts moved by up to 1e-6 l0 (member 0 not at
-        /// all), and each figure is given as its median over the members with their range.
+        /// Runs a spacing: each member's fluid starts moved by up to
+        /// `initial.perturbation.amplitude` l0 (1e-6 unless set; member 0 not at all), and each
+        /// figure is given as its median over the members with their range.
         #[arg(long, default_value_t = 1)]
         members: usize,
         /// Study folder (default: convergence-<case>-<timestamp>).

@@ -63,6 +63,12 @@ impl Reorder {
                 }
             }
         }
+        // lattice: cells l0 wide whose centres are the builder's lattice points (k + 1/2) l0,
+        // counted from the one holding `lo`; Morton: search cells counted from `lo`
+        let (origin, cell) = match how.order {
+            ParticleOrder::Lattice => (lo.map(|v| (v / how.l0).floor() * how.l0), how.l0),
+            ParticleOrder::Morton => (lo, how.search_cell),
+        };
         self.slots.clear();
         self.keys.clear();
         for i in 0..n {
@@ -70,9 +76,10 @@ impl Reorder {
                 continue;
             }
             self.slots.push(i as u32);
+            let c = cell_coords(&p.pos[i], &origin, cell);
             let key = match how.order {
-                ParticleOrder::Lattice => cell_index(lattice_cell(&p.pos[i], &lo, how.l0)),
-                ParticleOrder::Morton => morton(cell_coords(&p.pos[i], &lo, how.search_cell)),
+                ParticleOrder::Lattice => cell_index(c),
+                ParticleOrder::Morton => morton(c),
             };
             self.keys.push((key, i as u32));
         }
@@ -127,16 +134,6 @@ fn cell_coords<const D: usize>(x: &Vector<D>, lo: &Vector<D>, cell: f64) -> [u64
         };
     }
     c
-}
-
-/// The coordinates of the lattice cell holding `x`: cells `l0` wide whose centres are the
-/// lattice points (k + 1/2) l0 of the builder, counted from the one holding `lo`.
-fn lattice_cell<const D: usize>(x: &Vector<D>, lo: &Vector<D>, l0: f64) -> [u64; D] {
-    let mut first = [0.0; D];
-    for d in 0..D {
-        first[d] = (lo[d] / l0).floor() * l0;
-    }
-    cell_coords(x, &first, l0)
 }
 
 #[cfg(test)]
