@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use mps::case::{self, PRESETS};
+use mps::output::readable;
 use mps::run::{Progress, RunOptions, run_case};
 use mps::validate::Level;
 use std::io::IsTerminal;
@@ -321,7 +322,10 @@ fn main() -> ExitCode {
             };
             println!(
                 "case {} ({}D, l0 = {} m, to {} s)",
-                c.name, c.dim, c.l0, c.end_time
+                c.name,
+                c.dim,
+                readable(c.l0),
+                readable(c.end_time)
             );
             println!(
                 "threads  particles  steps  wall_s  us/particle-step  PPE iter mean  max  cpu_s  cpu us/particle-step"
@@ -480,7 +484,7 @@ fn run_command(
         "running {} ({}D, l0 = {} m) into {}",
         c.name,
         c.dim,
-        c.l0,
+        readable(c.l0),
         out.display()
     );
     let result = run_case(&c, &opts, &mut on_progress);

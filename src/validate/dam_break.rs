@@ -194,7 +194,10 @@ impl ValidationCase for DamBreak {
         let plots = vec![(
             "front".into(),
             vec![Panel {
-                title: format!("{name}: surge front, a = {COLUMN} m, l0 = {} m", case.l0),
+                title: format!(
+                    "{name}: surge front, a = {COLUMN} m, l0 = {} m",
+                    crate::output::readable(case.l0)
+                ),
                 y_label: "Z = x / a".into(),
                 x_label: "T = t sqrt(2 g / a)".into(),
                 measured: w.hist,

@@ -14,8 +14,8 @@ pub use check::Check;
 pub use report::{CaseResult, Report, write_report};
 
 use crate::case::{Case, resolve};
-use crate::output::Summary;
 use crate::output::plot::{self, Panel};
+use crate::output::{Summary, readable};
 use crate::run::{Observer, RunOptions, run_case_observed};
 use std::path::Path;
 use std::time::Instant;
@@ -123,7 +123,9 @@ fn run_one(
         Ok(case) => {
             log(&format!(
                 "{name}: {}D, l0 = {} m, to {} s",
-                case.dim, case.l0, case.end_time
+                case.dim,
+                readable(case.l0),
+                readable(case.end_time)
             ));
             let opts = RunOptions {
                 out_dir: run_dir.clone(),
@@ -161,7 +163,9 @@ fn run_one(
             }
             let desc = format!(
                 "{}D, l0 = {} m, to {} s (run folder `runs/{name}`)",
-                case.dim, case.l0, case.end_time
+                case.dim,
+                readable(case.l0),
+                readable(case.end_time)
             );
             (checks, desc)
         }
