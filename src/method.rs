@@ -238,6 +238,10 @@ pub struct SolverParams {
     /// `cg-sa`: rebuild the hierarchy once a solve takes more than this many times the
     /// iterations of the solve that built it.
     pub sa_rebuild_growth: f64,
+    /// `cg-sa`: the cost of building a hierarchy, in iterations of the solve; the hierarchy is
+    /// rebuilt once a solve takes at least the mean cost per solve since the last build, the
+    /// build included (the renewal rule; 0: only `sa_rebuild_growth` and `sa_max_reuse`).
+    pub sa_build_cost: f64,
 }
 
 impl SolverParams {
@@ -259,6 +263,7 @@ impl SolverParams {
         Reuse {
             max: self.amg_max_reuse,
             growth: self.amg_rebuild_growth,
+            build_cost: 0.0,
         }
     }
 
@@ -267,6 +272,7 @@ impl SolverParams {
         Reuse {
             max: self.sa_max_reuse,
             growth: self.sa_rebuild_growth,
+            build_cost: self.sa_build_cost,
         }
     }
 }
@@ -285,7 +291,8 @@ impl Default for SolverParams {
             sa_smoother_degree: 1,
             sa_coarse_size: 500,
             sa_max_reuse: 10,
-            sa_rebuild_growth: 1.5,
+            sa_rebuild_growth: 3.0,
+            sa_build_cost: 15.0,
         }
     }
 }

@@ -161,9 +161,13 @@ fn negative_tank_length_is_refused() {
 }
 
 #[test]
-fn a_hierarchy_reuse_of_zero_or_a_growth_below_one_is_refused() {
+fn a_hierarchy_reuse_of_zero_a_growth_below_one_or_a_negative_build_cost_is_refused() {
     for (set, key) in [
         ("method.solver.sa_max_reuse=0", "method.solver.sa_max_reuse"),
+        (
+            "method.solver.sa_build_cost=-1",
+            "method.solver.sa_build_cost",
+        ),
         (
             "method.solver.sa_rebuild_growth=0.5",
             "method.solver.sa_rebuild_growth",

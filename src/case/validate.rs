@@ -364,6 +364,13 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
             "expected 1 to 4000 (the coarsest level is a dense matrix)".into(),
         );
     }
+    let cost = m.solver.sa_build_cost;
+    if !(cost >= 0.0 && cost.is_finite()) {
+        return fail(
+            "method.solver.sa_build_cost",
+            "expected a number >= 0 (iterations; 0: no renewal rule)".into(),
+        );
+    }
     for (key, max, growth) in [
         ("amg", m.solver.amg_max_reuse, m.solver.amg_rebuild_growth),
         ("sa", m.solver.sa_max_reuse, m.solver.sa_rebuild_growth),
