@@ -55,7 +55,7 @@ pub struct Carry {
     solves_since_build: usize,
     iterations_since_build: usize,
     /// The last solve asked for a rebuild (its iterations grew, or it cost the mean).
-    grown: bool,
+    rebuild_due: bool,
     /// The current system is the one the hierarchy was built for.
     own: bool,
 }
@@ -63,7 +63,7 @@ pub struct Carry {
 impl Carry {
     /// Whether the next solve must build a new hierarchy.
     pub fn stale(&self, reuse: Reuse) -> bool {
-        !self.held || self.grown || self.solves_since_build >= reuse.max.max(1)
+        !self.held || self.rebuild_due || self.solves_since_build >= reuse.max.max(1)
     }
 
     /// Forget the hierarchy: the next solve builds one.
@@ -80,7 +80,7 @@ impl Carry {
     pub fn built(&mut self, ids: &[u32]) {
         self.held = true;
         self.own = true;
-        self.grown = false;
+        self.rebuild_due = false;
         self.solves_since_build = 0;
         self.built_ids.clear();
         self.built_ids.extend_from_slice(ids);
@@ -152,7 +152,7 @@ impl Carry {
         let mean = (reuse.build_cost + self.iterations_since_build as f64)
             / self.solves_since_build as f64;
         let renew = reuse.build_cost > 0.0 && !built && n >= mean;
-        self.grown = grown || renew;
+        self.rebuild_due = grown || renew;
     }
 
     /// `z = S^T M_old S r + D^-1 r`, `inner` applying M_old on the hierarchy's unknowns.

@@ -45,6 +45,11 @@ pub struct Reorder {
     /// New index of each old particle.
     pub new_of_old: Vec<u32>,
     slots: Vec<u32>,
+    /// The permutation's cycles, one after another (each index followed by the one it takes
+    /// its particle from), and where each cycle starts: every field is permuted in place along
+    /// them, with no buffer allocated in the time-step loop.
+    cycles: Vec<u32>,
+    cycle_start: Vec<usize>,
 }
 
 impl Reorder {
@@ -95,29 +100,67 @@ impl Reorder {
         if !moved {
             return false;
         }
+        // the cycles of the permutation; `new_of_old` marks the indices already in one (the
+        // map is rebuilt below)
+        self.cycles.clear();
+        self.cycle_start.clear();
         self.new_of_old.clear();
-        self.new_of_old.resize(n, 0);
+        self.new_of_old.resize(n, u32::MAX);
+        for i in 0..n {
+            if self.new_of_old[i] != u32::MAX || self.old_of_new[i] as usize == i {
+                continue;
+            }
+            self.cycle_start.push(self.cycles.len());
+            let mut j = i;
+            loop {
+                self.new_of_old[j] = 0;
+                self.cycles.push(j as u32);
+                j = self.old_of_new[j] as usize;
+                if j == i {
+                    break;
+                }
+            }
+        }
+        self.cycle_start.push(self.cycles.len());
         for (new, &old) in self.old_of_new.iter().enumerate() {
             self.new_of_old[old as usize] = new as u32;
         }
-        let order = &self.old_of_new;
-        permute(&mut p.pos, order);
-        permute(&mut p.vel, order);
-        permute(&mut p.kind, order);
-        permute(&mut p.body, order);
-        permute(&mut p.normal, order);
-        permute(&mut p.pressure, order);
-        permute(&mut p.n, order);
-        permute(&mut p.surface, order);
-        permute(&mut p.carrier, order);
+        let cycles = Cycles {
+            order: &self.cycles,
+            start: &self.cycle_start,
+        };
+        cycles.permute(&mut p.pos);
+        cycles.permute(&mut p.vel);
+        cycles.permute(&mut p.kind);
+        cycles.permute(&mut p.body);
+        cycles.permute(&mut p.normal);
+        cycles.permute(&mut p.pressure);
+        cycles.permute(&mut p.n);
+        cycles.permute(&mut p.surface);
+        cycles.permute(&mut p.carrier);
         true
     }
 }
 
-/// `v[new] = v_old[order[new]]`
-fn permute<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
-    let old = std::mem::take(v);
-    v.extend(order.iter().map(|&o| old[o as usize]));
+/// A permutation as its cycles: in each, index `order[k]` takes the value of `order[k + 1]`,
+/// and the last the value of the first.
+struct Cycles<'a> {
+    order: &'a [u32],
+    start: &'a [usize],
+}
+
+impl Cycles<'_> {
+    /// `v[new] = v_old[old_of_new[new]]`, in place.
+    fn permute<T: Copy>(&self, v: &mut [T]) {
+        for w in self.start.windows(2) {
+            let c = &self.order[w[0]..w[1]];
+            let first = v[c[0] as usize];
+            for k in 1..c.len() {
+                v[c[k - 1] as usize] = v[c[k] as usize];
+            }
+            v[c[c.len() - 1] as usize] = first;
+        }
+    }
 }
 
 /// The coordinates of the cell (`cell` wide, counted from `lo`) holding `x`.
