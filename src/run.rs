@@ -737,7 +737,6 @@ fn snapshot_plot<const D: usize>(
     dir: &Path,
 ) -> Result<(), String> {
     let l0 = case.l0;
-    let cell = |v: f64| (v / l0).round() * l0;
     let fixed: Vec<_> = case
         .solid
         .iter()
@@ -746,12 +745,8 @@ fn snapshot_plot<const D: usize>(
     let outlines: Vec<(f64, f64, f64, f64)> = fixed
         .iter()
         .map(|b| {
-            (
-                cell(b.min[0]),
-                cell(b.min[D - 1]),
-                cell(b.max[0]),
-                cell(b.max[D - 1]),
-            )
+            let ((x0, x1), (z0, z1)) = (b.built_faces(0, l0), b.built_faces(D - 1, l0));
+            (x0, z0, x1, z1)
         })
         .collect();
     let (mut x0, mut x1) = (-3.0 * l0, case.tank.length + 3.0 * l0);

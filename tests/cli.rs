@@ -624,6 +624,35 @@ fn plate_outside_the_tank_is_refused() {
 }
 
 #[test]
+fn exact_placement_is_for_a_fixed_solid_inside_the_tank() {
+    // the piston moves and may replace a wall: it stays on the lattice
+    refused_set(
+        "exact-piston",
+        "solitary-plate-2d",
+        &["solid.0.placement=exact"],
+        &["solitary-plate-2d", "solid.0.placement", "fixed solid"],
+    );
+    // whole layers from min: 74.5 layers of 4 mm round to 75, past the end wall at 2.5 m
+    refused_set(
+        "exact-beyond",
+        "solitary-plate-2d",
+        &[
+            "l0=0.004",
+            "solid.1.min=[2.2015, 0.1414]",
+            "solid.1.max=[2.4995, 0.1541]",
+        ],
+        &["solid.1", "beyond the tank", "whole layers"],
+    );
+    // a placement that is not one
+    refused_set(
+        "exact-unknown",
+        "solitary-plate-2d",
+        &["solid.1.placement=snapped"],
+        &["solid[1].placement", "snapped", "`lattice` or `exact`"],
+    );
+}
+
+#[test]
 fn plate_thinner_than_two_layers_is_refused() {
     // the preset built at 2 cm gives its plate two layers (0.04 m); the physical 12.7 mm set
     // on top of it is one layer at that spacing

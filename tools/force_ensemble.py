@@ -3,9 +3,15 @@
 solitary-plate-2d --l0 ... --members N --out DIR`), as median [least, largest] per spacing:
 first contact, the filtered Fz peak, the Fz impulse over 1.5-1.8 s and the mean filtered Fz over
 1.60-1.75 s (trapezoids on the probe's own sample times), the reaction form at the Fz peak, the
-top's wetting, the Fx peak and the crest at the 0.61 m gauge.
+top's wetting, the Fx peak and the crest at the 0.61 m gauge. The first contact is also given
+against the theory's crest time at the 1.10 m gauge (the leading edge): the still water is
+built in whole layers (0.112, 0.116 and 0.114 m deep at 8, 4 and 2 mm), and the wave's
+arrival moves with that depth (the summary's `gauge_1.10_crest_time_theory_s`).
 
-    python3 tools/force_ensemble.py DIR [BODY]      (BODY: default "plate")
+    python3 tools/force_ensemble.py DIR [DIR ...] [BODY]      (BODY: default "plate")
+
+Several study folders (e.g. the coarse spacings of one study and the finest of another) are
+tabulated together, spacing by spacing.
 """
 import csv
 import json
@@ -39,6 +45,11 @@ def member_figures(run, body):
     fzf = col["fz_N_per_m_filtered"]
     out = {
         "first contact (s)": ev.get("first_contact_s"),
+        "first contact - theory's crest time at 1.10 m (s)": (
+            ev["first_contact_s"] - ev["gauge_1.10_crest_time_theory_s"]
+            if "first_contact_s" in ev and "gauge_1.10_crest_time_theory_s" in ev
+            else None
+        ),
         "Fz max, filtered (N/m)": ev.get("fz_max_N_per_m"),
         "Fz impulse 1.5-1.8 s (N s/m)": trapezoid(t, fz, 1.5, 1.8),
         "mean filtered Fz 1.60-1.75 s (N/m)": trapezoid(t, fzf, 1.60, 1.75) / 0.15,
@@ -55,9 +66,15 @@ def member_figures(run, body):
 
 
 def main():
-    study = pathlib.Path(sys.argv[1])
-    body = sys.argv[2] if len(sys.argv) > 2 else "plate"
-    spacings = sorted(study.glob("l0_*"), key=lambda p: -float(p.name[3:]))
+    args = sys.argv[1:]
+    studies = [pathlib.Path(a) for a in args if pathlib.Path(a).is_dir()]
+    bodies = [a for a in args if not pathlib.Path(a).is_dir()]
+    if not studies:
+        sys.exit(__doc__)
+    body = bodies[0] if bodies else "plate"
+    spacings = sorted(
+        (sp for study in studies for sp in study.glob("l0_*")), key=lambda p: -float(p.name[3:])
+    )
     table = {}
     counts = []
     for sp in spacings:
@@ -79,7 +96,7 @@ def main():
             if not vals:
                 cells.append("none" if missing else "")
                 continue
-            fmt = (lambda v: f"{v:.3f}") if "(s)" in k else (lambda v: f"{v:.4g}")
+            fmt = (lambda v: f"{v:.4f}") if "(s)" in k else (lambda v: f"{v:.4g}")
             c = f"{fmt(statistics.median(vals))} [{fmt(min(vals))}, {fmt(max(vals))}]"
             if missing:
                 c += f" ({missing} none)"

@@ -1,7 +1,7 @@
 //! Particles from a case: water blocks on the lattice, the tank as wall + dummy layers, solid
 //! blocks with a wall layer on every face and dummies inside (method.md section 2).
 
-use super::schema::Case;
+use super::schema::{AxisCells, Case};
 use crate::particles::{Kind, Particles};
 use crate::waves::{SolitaryWave, apply_solitary};
 use std::collections::HashSet;
@@ -109,9 +109,10 @@ pub fn build<const D: usize>(case: &Case) -> Built<D> {
     for (b, block) in case.solid.iter().enumerate() {
         let body = (b + 1) as i32;
         bodies.push(block.name.clone());
-        let (lo, hi) = cell_range::<D>(&block.min, &block.max, l0);
+        let axes: [AxisCells; D] = std::array::from_fn(|k| block.axis_cells(k, l0));
+        let (lo, hi) = (axes.map(|a| a.lo), axes.map(|a| a.hi));
         // a face on the tank floor is not exposed to fluid
-        let on_floor = lo[D - 1] == 0;
+        let on_floor = axes[D - 1].faces(l0).0.abs() < 1e-9 * l0;
         let below = |idx: &[i64; D], k: usize| {
             if k == D - 1 && on_floor {
                 i64::MAX
@@ -134,9 +135,11 @@ pub fn build<const D: usize>(case: &Case) -> Built<D> {
                     normal[k] -= 1.0;
                 }
             }
-            solid_cells.insert(idx);
+            let at: [f64; D] = std::array::from_fn(|k| axes[k].origin + (idx[k] as f64 + 0.5) * l0);
+            // the water's cell the particle sits in (its own, on the lattice)
+            solid_cells.insert(at.map(|x| (x / l0).floor() as i64));
             let kind = if depth == 0 { Kind::Wall } else { Kind::Dummy };
-            p.push(position(idx, l0), kind, body, normal);
+            p.push(at, kind, body, normal);
         });
     }
 
@@ -219,6 +222,67 @@ mod tests {
     use super::build;
     use crate::case::load_spec;
     use crate::particles::Kind;
+
+    /// A block placed exactly has its faces at `min` and its size in whole layers, a wall layer
+    /// on its faces with the normals into it; on the lattice its faces move to the nearest
+    /// lattice lines.
+    #[test]
+    fn an_exact_block_has_its_faces_at_min_and_whole_layers() {
+        let l0 = 0.004;
+        // (placement, faces as built [x0, z0, x1, z1], wall particles): exact, 0.305 m and
+        // 12.7 mm from min in 76 and 3 layers; lattice, 77 and 4 layers between the nearest lines
+        for (placement, want, walls) in [
+            (
+                "exact",
+                [1.1013, 0.1414, 1.1013 + 0.304, 0.1414 + 0.012],
+                2 * 76 + 2,
+            ),
+            ("lattice", [1.1, 0.140, 1.408, 0.156], 2 * 77 + 2 * 2),
+        ] {
+            let sets = [
+                format!("l0={l0}"),
+                "solid.1.min=[1.1013, 0.1414]".to_string(),
+                "solid.1.max=[1.4063, 0.1541]".to_string(),
+                format!("solid.1.placement={placement}"),
+            ];
+            let case = load_spec("solitary-plate-2d", &sets).expect("a case");
+            crate::case::validate(&case, "test").expect("valid");
+            let p = build::<2>(&case).particles;
+            let plate: Vec<usize> = (0..p.len()).filter(|&i| p.body[i] == 2).collect();
+            let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+            for &i in &plate {
+                for k in 0..2 {
+                    lo[k] = lo[k].min(p.pos[i][k] - 0.5 * l0);
+                    hi[k] = hi[k].max(p.pos[i][k] + 0.5 * l0);
+                }
+            }
+            let got = [lo[0], lo[1], hi[0], hi[1]];
+            let near = |a: f64, b: f64| (a - b).abs() < 1e-12;
+            assert!(
+                (0..4).all(|k| near(got[k], want[k])),
+                "{placement}: {got:?}"
+            );
+            let wall: Vec<usize> = plate
+                .into_iter()
+                .filter(|&i| p.kind[i] == Kind::Wall)
+                .collect();
+            assert_eq!(wall.len(), walls, "{placement}");
+            for i in wall {
+                // half a layer inside each face its normal points away from
+                let n = p.normal[i];
+                for k in 0..2 {
+                    let inside = if n[k] > 0.0 {
+                        p.pos[i][k] - lo[k]
+                    } else if n[k] < 0.0 {
+                        hi[k] - p.pos[i][k]
+                    } else {
+                        continue;
+                    };
+                    assert!(near(inside, 0.5 * l0), "{placement}: particle {i}, {n:?}");
+                }
+            }
+        }
+    }
 
     /// A member's offsets: none for member 0; for another, every fluid particle moved by at most
     /// the amplitude along each axis, not all by zero, the same in a second build and other

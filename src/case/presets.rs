@@ -226,6 +226,7 @@ pub fn solitary_wave(dim: u8, l0: f64) -> Case {
         name: "piston".into(),
         min: pt(dim, -PISTON_THICKNESS, 0.0, 0.0),
         max: pt(dim, 0.0, width, height),
+        placement: Placement::Lattice,
         motion: Motion::Goring {
             height: SOLITARY_HEIGHT,
             depth: 0.0,
@@ -260,25 +261,27 @@ pub const PLATE_PAPER_TIMES: [f64; 5] = [1.575, 1.75, 1.8, 2.0, 2.35];
 /// Case 4 (2D) and case 5 (3D): case 3 plus a fixed flat plate, its underside at z = d + s,
 /// leading edge at x = 1.10 m, to 2.6 s; particle plots at the paper's t0..t4.
 ///
-/// The plate is given by its physical faces; the builder snaps every face of a block to the
-/// lattice line nearest to it at the case's l0 (so `--set l0=...` re-snaps it), and the still
-/// water is built as whole layers (`Case::depth`). For d = 0.114 and d + s = 0.1394 this
-/// keeps the clearance at the whole number of layers nearest s / l0 and the thickness at the
-/// nearest whole number of layers (at least 2, a wall layer on each face); a face half-way
-/// between two lines goes up (1.10 m at l0 = 8 mm, 1.405 m at 2 mm):
+/// The still water is built as whole layers (`Case::depth`); the plate is placed on its own
+/// lattice (`placement = "exact"`) with its underside at the clearance s above the water *as
+/// built*, its leading edge at 1.10 m and (3D) its low-y side at 0.05 m, its thickness and
+/// length rounded to whole layers (at least 2 across the thickness, a wall layer on each face;
+/// `--set l0=...` rebuilds it at that spacing). Snapped to the water's lattice instead, the
+/// clearance was 24 mm at 4 mm and 26 mm at 2 mm, and that alone moved the first contact by
+/// 0.019 s and the peak uplift by half between them (a 4 mm plate raised by 4 mm: first contact
+/// 0.037 s later, the Fz peak 22.7 -> 6.5 N/m):
 ///
-/// | l0 | water as built | underside | clearance | thickness | x (leading - trailing) |
-/// |---|---|---|---|---|---|
-/// | 0.002 | 0.114 | 0.140 | 0.026 (13 l0) | 0.012 (6 l0) | 1.100 - 1.406 |
-/// | 0.004 | 0.116 | 0.140 | 0.024 (6 l0) | 0.012 (3 l0) | 1.100 - 1.404 |
-/// | 0.006 | 0.114 | 0.138 | 0.024 (4 l0) | 0.012 (2 l0) | 1.098 - 1.404 |
-/// | 0.008 | 0.112 | 0.136 | 0.024 (3 l0) | 0.016 (2 l0) | 1.104 - 1.408 |
+/// | l0 | water as built | underside | clearance | thickness | top above the water | x (leading - trailing) |
+/// |---|---|---|---|---|---|---|
+/// | 0.002 | 0.114 | 0.1394 | 0.0254 | 0.012 (6 l0) | 0.0374 | 1.100 - 1.404 |
+/// | 0.004 | 0.116 | 0.1414 | 0.0254 | 0.012 (3 l0) | 0.0374 | 1.100 - 1.404 |
+/// | 0.006 | 0.114 | 0.1394 | 0.0254 | 0.012 (2 l0) | 0.0374 | 1.100 - 1.406 |
+/// | 0.008 | 0.112 | 0.1374 | 0.0254 | 0.016 (2 l0) | 0.0414 | 1.100 - 1.404 |
 ///
 /// At l0 coarser than 8.5 mm the thickness would round to a single layer; the plate is then given
-/// 2 l0 (at l0 = 1 cm: underside 0.14, top 0.16), the least a solid needs.
+/// 2 l0 (at l0 = 1 cm: 0.02), the least a solid needs.
 ///
-/// In 3D the tank is 0.2 m wide and the plate spans y = 0.05 to 0.15 m (snapped alike: at
-/// l0 = 8 mm 0.048 - 0.152, 13 layers).
+/// In 3D the tank is 0.2 m wide and the plate spans y = 0.05 to 0.15 m: its width in whole layers,
+/// centred (at 8 mm: 13 layers, 0.048 - 0.152; at 6 mm 17 layers, 0.049 - 0.151).
 pub fn solitary_plate(dim: u8, l0: f64) -> Case {
     let mut c = solitary_wave(dim, l0);
     c.name = format!("solitary-plate-{dim}d");
@@ -287,11 +290,14 @@ pub fn solitary_plate(dim: u8, l0: f64) -> Case {
     } else {
         PRESETS[5].1.into()
     };
-    let (y0, y1) = (
-        0.5 * (c.tank.width - PLATE_WIDTH_3D),
-        0.5 * (c.tank.width + PLATE_WIDTH_3D),
-    );
-    let z0 = SOLITARY_DEPTH + PLATE_CLEARANCE;
+    // whole layers across the width, centred in the tank
+    let width = (PLATE_WIDTH_3D / l0).round() * l0;
+    let (y0, y1) = (0.5 * (c.tank.width - width), 0.5 * (c.tank.width + width));
+    // the clearance above the still water as built (the water's top on the lattice), the plate
+    // on its own lattice from its underside, leading edge and low-y side: its clearance, leading
+    // edge and centring are exact at every l0 (on the water's lattice they moved by up to l0/2:
+    // at 4 mm the underside sat 24 mm above the water, at 2 mm 26 mm)
+    let z0 = c.depth() + PLATE_CLEARANCE;
     c.solid.push(SolidBlock {
         name: "plate".into(),
         min: pt(dim, PLATE_LEADING_EDGE, y0, z0),
@@ -301,6 +307,7 @@ pub fn solitary_plate(dim: u8, l0: f64) -> Case {
             y1,
             z0 + PLATE_THICKNESS.max(2.0 * l0),
         ),
+        placement: Placement::Exact,
         motion: Motion::Fixed,
     });
     c.end_time = 2.6;
@@ -411,14 +418,14 @@ mod tests {
     }
 
     #[test]
-    fn the_plate_snaps_to_the_lattice_as_documented() {
+    fn the_plate_is_built_as_documented() {
         // (l0, water as built, underside, top, trailing and leading edges): the table of
-        // `solitary_plate` (at 8 mm the leading edge, 137.5 l0, rounds up)
+        // `solitary_plate`
         for (l0, d, z0, z1, x1, x0) in [
-            (0.002, 0.114, 0.140, 0.152, 1.406, 1.1),
-            (0.004, 0.116, 0.140, 0.152, 1.404, 1.1),
-            (0.006, 0.114, 0.138, 0.150, 1.404, 1.098),
-            (0.008, 0.112, 0.136, 0.152, 1.408, 1.104),
+            (0.002, 0.114, 0.1394, 0.1514, 1.404, 1.1),
+            (0.004, 0.116, 0.1414, 0.1534, 1.404, 1.1),
+            (0.006, 0.114, 0.1394, 0.1514, 1.406, 1.1),
+            (0.008, 0.112, 0.1374, 0.1534, 1.404, 1.1),
         ] {
             let c = solitary_plate(2, l0);
             assert!(

@@ -102,9 +102,74 @@ pub struct SolidBlock {
     pub name: String,
     pub min: Vec<f64>,
     pub max: Vec<f64>,
+    /// Where the block's particles sit: on the water's lattice (the default) or exactly at `min`.
+    #[serde(default)]
+    pub placement: Placement,
     /// Prescribed motion along x.
     #[serde(default)]
     pub motion: Motion,
+}
+
+/// Where a solid block's particles sit, `placement = "..."`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Placement {
+    /// On the water's lattice: every face on the lattice line nearest it, so a face moves by up
+    /// to l0/2 from where the case puts it.
+    #[default]
+    Lattice,
+    /// On the block's own lattice, counted from `min`: the faces at `min` exactly, the block's
+    /// size rounded to whole layers (so a face at `max` moves by up to l0/2). For a fixed block
+    /// clear of the water and the other solids (a plate at a clearance above the water), whose
+    /// particles need not line up with the water's.
+    Exact,
+}
+
+/// The cells of one axis of a solid block as built: particle centres at
+/// `origin + (i + 1/2) l0` for `lo <= i < hi`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AxisCells {
+    pub origin: f64,
+    pub lo: i64,
+    pub hi: i64,
+}
+
+impl AxisCells {
+    /// Particle layers across the axis.
+    pub fn layers(&self) -> i64 {
+        self.hi - self.lo
+    }
+    /// The block's faces as built along the axis (m).
+    pub fn faces(&self, l0: f64) -> (f64, f64) {
+        (
+            self.origin + self.lo as f64 * l0,
+            self.origin + self.hi as f64 * l0,
+        )
+    }
+}
+
+impl SolidBlock {
+    /// The cells of axis `k` at spacing `l0`, by the block's [`Placement`].
+    pub fn axis_cells(&self, k: usize, l0: f64) -> AxisCells {
+        let (min, max) = (self.min[k], self.max[k]);
+        match self.placement {
+            Placement::Lattice => AxisCells {
+                origin: 0.0,
+                lo: (min / l0).round() as i64,
+                hi: (max / l0).round() as i64,
+            },
+            Placement::Exact => AxisCells {
+                origin: min,
+                lo: 0,
+                hi: ((max - min) / l0).round() as i64,
+            },
+        }
+    }
+
+    /// The faces as built along axis `k` (m).
+    pub fn built_faces(&self, k: usize, l0: f64) -> (f64, f64) {
+        self.axis_cells(k, l0).faces(l0)
+    }
 }
 
 /// A prescribed motion of a solid along x (the wave direction), `law = "..."`.

@@ -1,6 +1,6 @@
 //! Semantic checks of a case, each failure naming the key and what was expected.
 
-use super::schema::{Case, Motion};
+use super::schema::{Case, Motion, Placement};
 use crate::bodies::MotionLaw;
 use crate::error::CaseError;
 
@@ -86,7 +86,12 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
         Moving,
         Fixed,
     }
-    let check_box = |key: &str, min: &[f64], max: &[f64], place: Place| -> Result<(), CaseError> {
+    let check_box = |key: &str,
+                     min: &[f64],
+                     max: &[f64],
+                     place: Place,
+                     layers: &dyn Fn(usize) -> Option<i64>|
+     -> Result<(), CaseError> {
         if min.len() != d || max.len() != d {
             return fail(
                 key,
@@ -121,15 +126,14 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
                         ),
                     );
                 }
-            } else {
-                // a solid is built on the lattice lines nearest its faces: a wall layer on each
-                // of two opposite faces needs two cells
-                let cells = (max[k] / l0).round() - (min[k] / l0).round();
-                if cells < 2.0 {
+            } else if let Some(cells) = layers(k) {
+                // a solid is built on the lattice lines nearest its faces (or on its own, from
+                // min): a wall layer on each of two opposite faces needs two cells
+                if cells < 2 {
                     return fail(
                         key,
                         format!(
-                            "l0 = {l0} builds {cells} particle layers across coordinate {k} of this solid ([{}, {}] snapped to the lattice); at least 2 are needed (decrease l0 or enlarge the block)",
+                            "l0 = {l0} builds {cells} particle layers across coordinate {k} of this solid ([{}, {}] rounded to whole layers); at least 2 are needed (decrease l0 or enlarge the block)",
                             min[k], max[k]
                         ),
                     );
@@ -163,19 +167,48 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
         return fail("water", "expected at least one [[water]] block".into());
     }
     for (n, b) in case.water.iter().enumerate() {
-        check_box(&format!("water.{n}"), &b.min, &b.max, Place::Water)?;
+        check_box(&format!("water.{n}"), &b.min, &b.max, Place::Water, &|_| {
+            None
+        })?;
     }
     for (n, b) in case.solid.iter().enumerate() {
         let fixed = b.motion == Motion::Fixed;
         let place = if fixed { Place::Fixed } else { Place::Moving };
-        check_box(&format!("solid.{n}"), &b.min, &b.max, place)?;
+        if !fixed && b.placement == Placement::Exact {
+            return fail(
+                &format!("solid.{n}.placement"),
+                "\"exact\" is for a fixed solid (a moving one stays on the lattice, where it may replace a tank wall); expected \"lattice\"".into(),
+            );
+        }
+        check_box(&format!("solid.{n}"), &b.min, &b.max, place, &|k| {
+            Some(b.axis_cells(k, l0).layers())
+        })?;
+        if b.placement == Placement::Exact {
+            // its size is rounded to whole layers from min: the far faces as built must stay
+            // inside the tank too
+            for k in 0..d {
+                let (_, b1) = b.built_faces(k, l0);
+                if b1 > size[k] + 1e-9 * size[k] {
+                    return fail(
+                        &format!("solid.{n}"),
+                        format!(
+                            "at l0 = {l0} the block is built {} layers across coordinate {k}, to {b1}, beyond the tank's {} (placement = \"exact\" rounds the size to whole layers from min); shorten the block",
+                            b.axis_cells(k, l0).layers(),
+                            size[k]
+                        ),
+                    );
+                }
+            }
+        }
         if fixed {
             // a structure above or beside the water must not cut into the still water (the
-            // builder would carve the water around it): compare the cells as built
-            let cells = |v: f64| (v / l0).round();
+            // builder would carve the water around it): compare the faces as built
+            let cells = |v: f64| (v / l0).round() * l0;
+            let gap = 1e-9 * l0;
             for (m, w) in case.water.iter().enumerate() {
                 let overlap = (0..d).all(|k| {
-                    cells(b.min[k]).max(cells(w.min[k])) < cells(b.max[k]).min(cells(w.max[k]))
+                    let (b0, b1) = b.built_faces(k, l0);
+                    b0.max(cells(w.min[k])) + gap < b1.min(cells(w.max[k]))
                 });
                 if overlap {
                     return fail(

@@ -112,9 +112,14 @@ impl ValidationCase for Plate {
     fn measure(&self, case: &Case, run_dir: &Path, run: &mut Runner<'_>) -> (Vec<Check>, Plots) {
         let name = self.name();
         let mut w = Watch {
-            plate: case.solid.get(1).map(|b| Block {
-                min: b.min.clone(),
-                max: b.max.clone(),
+            plate: case.solid.get(1).map(|b| {
+                let faces: Vec<_> = (0..b.min.len())
+                    .map(|k| b.built_faces(k, case.l0))
+                    .collect();
+                Block {
+                    min: faces.iter().map(|f| f.0).collect(),
+                    max: faces.iter().map(|f| f.1).collect(),
+                }
             }),
             half: 0.5 * case.l0,
             ..Default::default()

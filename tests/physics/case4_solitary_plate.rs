@@ -13,10 +13,12 @@
 //! the reaction form within 15 % of the pressure integration at the (filtered) peak; particles
 //! conserved, none inside the plate.
 //!
-//! Measured (this test, stop 19, 2026-12-15, `sa_max_reuse` = 10): first contact 1.551 s (0.024 s
-//! before t0), no force before it, Fz max 61.09 N/m at 1.647 s (the filtered impact spike), the
-//! reaction form 0.978 of it; the water on the top from 1.668 s, Fz falls by 77 % of its peak
-//! within 0.1 s. Why the near variant: with the piston at 4 mm the wave arrives 8 % low, and
+//! Measured (this test, stop 27, 2026-12-17, the plate placed exactly at its 25.4 mm clearance
+//! above the water as built): first contact 1.563 s (0.012 s before t0), no force before it, Fz
+//! max 36.73 N/m at 1.680 s, the reaction form 0.990 of it; the water on the top from 1.704 s,
+//! Fz falls by 64 % of its peak within 0.1 s. (Stop 19, the plate on the water's lattice with a
+//! 24 mm clearance: contact 1.551 s, Fz max 61.09 N/m, top wet 1.668 s, fall 77 %.) Why the
+//! near variant: with the piston at 4 mm the wave arrives 8 % low, and
 //! whether its run-up crosses onto the top was decided by the last bits (stop 17: six runs
 //! differing only in the solver's last digits put `top_wet_s` at 1.674-1.772 s or nowhere, and
 //! the fall passed in four). With the theory's wave the crossing is robust: four such runs
@@ -118,10 +120,12 @@ fn solitary_wave_on_the_plate_forces_and_stages() {
             .iter()
             .find(|s| s.name == "plate")
             .expect("the plate");
+        let faces = [0, 1].map(|k| b.built_faces(k, L0));
         let inside = (0..p.len()).filter(|&i| {
             p.kind[i] == Kind::Fluid
-                && (0..2)
-                    .all(|k| p.pos[i][k] > b.min[k] + 0.5 * L0 && p.pos[i][k] < b.max[k] - 0.5 * L0)
+                && (0..2).all(|k| {
+                    p.pos[i][k] > faces[k].0 + 0.5 * L0 && p.pos[i][k] < faces[k].1 - 0.5 * L0
+                })
         });
         assert_eq!(inside.count(), 0, "fluid inside the plate");
     })

@@ -79,13 +79,13 @@ fn run<const D: usize>(case: &Case) -> Outcome {
     let fluid0 = fluid_count(&sim);
     let mut probes: Vec<Box<dyn Probe<D>>> = case_probes::<D>(case);
     let rows = record_probes(case, &mut sim, &mut probes).expect("the run succeeds");
-    let plate = &case.solid[0];
+    let faces: [(f64, f64); D] = std::array::from_fn(|k| case.solid[0].built_faces(k, L0));
     let p = &sim.particles;
     let inside_plate = (0..p.len())
         .filter(|&i| {
             p.kind[i] == Kind::Fluid
                 && (0..D).all(|k| {
-                    p.pos[i][k] > plate.min[k] + 0.5 * L0 && p.pos[i][k] < plate.max[k] - 0.5 * L0
+                    p.pos[i][k] > faces[k].0 + 0.5 * L0 && p.pos[i][k] < faces[k].1 - 0.5 * L0
                 })
         })
         .count();
