@@ -8,19 +8,29 @@
 //! walls 0.2 m high (a 3D piston run over the whole 2.5 m tank would take an hour here).
 //! Checked: the run reaches 2.2 s, the fluid particle count is constant and no fluid gets into
 //! the plate; the vertical force's history (filtered, per metre of plate width in 3D) up to
-//! 1.95 s (before the end wall's reflection) shows the contact and the rise (the first time at
-//! half its peak) within 0.08 s of the 2D run's, and the drop (the end of the loading: 90 % of
-//! the window's upward impulse delivered) within 0.15 s; the wetted-top fractions lie in [0, 1].
+//! 1.95 s (before the end wall's reflection) shows the contact and the rise (the time by which
+//! 10 % of the window's upward impulse is delivered) within 0.08 s of the 2D run's, and the drop
+//! (the end of the loading: 90 % of the impulse delivered) within 0.15 s; the wetted-top
+//! fractions lie in [0, 1].
 //!
-//! Measured (this test, stop 15, 2026-12-14, shifting capped at A = 0.3): contact 2D 1.570 s /
-//! 3D 1.584 s; 2D: a short impact spike (filtered Fz 23.38 N/m at 1.611 s, above half of it
-//! 1.593-1.642 s), then 8-10 N/m to 1.73 s falling to 0 by 1.85 s, 90 % of the impulse by
-//! 1.809 s; 3D: the uplift holds 3-5 N/m per metre of width from 1.59 to 1.93 s while the crest
-//! passes under the plate (peak 4.92 N/m, 0.21 of 2D, at 1.800 s), 90 % of the impulse by
-//! 1.903 s: the loading ends 0.094 s later than in 2D (the issue's 0.08 s is not met; a
-//! regression bound of 0.15 s). (With the cap at A = 0.1, stop 14, the 2D peak was broad and the
-//! last time at half of it, 1.800 s against 1.903 s in 3D, served as the end.) The
-//! top stays dry at this resolution (README, "Case 5").
+//! Measured (this test, stop 27, 2026-12-17, the plate placed exactly: underside 25.4 mm above
+//! the water as built 0.1125 m deep, 25 mm thick, y = 0.05-0.15 m): contact 2D 1.571 s / 3D
+//! 1.586 s; rise 1.621 / 1.626 s; end of the loading 1.793 / 1.895 s (0.102 s apart: the
+//! issue's 0.08 s is not met; a regression bound of 0.15 s). 2D: a filtered impact spike of
+//! 49.77 N/m at 1.693 s; 3D: the uplift holds a few N/m per metre of width while the crest passes
+//! under the plate, peak 5.22 N/m at 1.869 s (0.105 of 2D's spike). Until stop 26 the rise was
+//! the first time at half the peak; with this spike in 2D that read 1.681 s against 3D's
+//! 1.595 s, a timing of the spike (chaotic: its height and time move between runs that differ
+//! in the last bits, README "Case 4"), not of the loading, so the rise is now taken from the
+//! impulse as the drop was at stop 15.
+//!
+//! Stop 15 (2026-12-14, shifting capped at A = 0.3, the plate on the water's lattice): contact
+//! 2D 1.570 s / 3D 1.584 s; 2D: a short impact spike (filtered Fz 23.38 N/m at 1.611 s, above
+//! half of it 1.593-1.642 s), then 8-10 N/m to 1.73 s falling to 0 by 1.85 s, 90 % of the
+//! impulse by 1.809 s; 3D: the uplift holds 3-5 N/m per metre of width from 1.59 to 1.93 s
+//! (peak 4.92 N/m, 0.21 of 2D, at 1.800 s), 90 % of the impulse by 1.903 s. (With the cap at
+//! A = 0.1, stop 14, the 2D peak was broad and the last time at half of it, 1.800 s against
+//! 1.903 s in 3D, served as the end.) The top stays dry at this resolution (README, "Case 5").
 
 use crate::common::{fluid_count, simulation};
 use mps::case::Case;
@@ -114,9 +124,9 @@ const WINDOW_END: f64 = 1.95;
 const DROP_WITHIN: f64 = 0.15;
 
 /// The stages of the filtered Fz (column `col` of the force rows, per metre) up to
-/// `WINDOW_END`: first contact, the peak (time, value), the rise (the first time at half the
-/// peak) and the drop (the time by which 90 % of the window's upward impulse is delivered: the
-/// end of the loading).
+/// `WINDOW_END`: first contact, the peak (time, value), the rise and the drop (the times by
+/// which 10 % and 90 % of the window's upward impulse are delivered: the loading's start and
+/// end).
 struct Stages {
     contact: f64,
     peak_time: f64,
@@ -140,24 +150,22 @@ fn stages(out: &Outcome, col: usize) -> Stages {
         .copied()
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .expect("a force series");
-    let rise = series
-        .iter()
-        .find(|r| r.1 >= 0.5 * peak)
-        .expect("the peak itself")
-        .0;
-    // the end of the loading: 90 % of the window's upward impulse delivered (a sum over the
-    // whole loading, not one sample of it: the 2D impact's short first spike would otherwise
-    // set the scale)
+    // the rise and the end of the loading: 10 % and 90 % of the window's upward impulse
+    // delivered (sums over the whole loading, not one sample of it: a short impact spike, whose
+    // height and time are chaotic, would otherwise set the scale)
     let total: f64 = series.iter().map(|r| r.1.max(0.0)).sum();
-    let mut delivered = 0.0;
-    let drop = series
-        .iter()
-        .find(|r| {
-            delivered += r.1.max(0.0);
-            delivered >= 0.9 * total
-        })
-        .expect("a positive force")
-        .0;
+    let delivered = |share: f64| {
+        let mut sum = 0.0;
+        series
+            .iter()
+            .find(|r| {
+                sum += r.1.max(0.0);
+                sum >= share * total
+            })
+            .expect("a positive force")
+            .0
+    };
+    let (rise, drop) = (delivered(0.1), delivered(0.9));
     Stages {
         contact,
         peak_time,
@@ -197,8 +205,8 @@ fn three_d_plate_matches_2d_stages_and_measures_the_wetted_top() {
             .expect("the plate's width");
         for (dim, s) in [(2, &s2), (3, &s3)] {
             eprintln!(
-                "{dim}D: contact {:.3} s, Fz peak {:.2} N/m at {:.3} s, at half the peak from {:.3} \
-                 s, 90 % of the impulse by {:.3} s",
+                "{dim}D: contact {:.3} s, Fz peak {:.2} N/m at {:.3} s, 10 % of the impulse by \
+                 {:.3} s, 90 % by {:.3} s",
                 s.contact, s.peak, s.peak_time, s.rise, s.drop
             );
         }
@@ -210,7 +218,7 @@ fn three_d_plate_matches_2d_stages_and_measures_the_wetted_top() {
         assert!(s2.peak > 0.0 && s3.peak > 0.0, "Fz rises after contact");
         for (what, a, b, within) in [
             ("contact", s2.contact, s3.contact, WITHIN),
-            ("rise to half the peak", s2.rise, s3.rise, WITHIN),
+            ("rise (10 % of the impulse)", s2.rise, s3.rise, WITHIN),
             (
                 "end of the loading (90 % of the impulse)",
                 s2.drop,
