@@ -263,12 +263,13 @@ pub const PLATE_PAPER_TIMES: [f64; 5] = [1.575, 1.75, 1.8, 2.0, 2.35];
 ///
 /// The still water is built as whole layers (`Case::depth`); the plate is placed on its own
 /// lattice (`placement = "exact"`) with its underside at the clearance s above the water *as
-/// built*, its leading edge at 1.10 m and (3D) its low-y side at 0.05 m, its thickness and
-/// length rounded to whole layers (at least 2 across the thickness, a wall layer on each face;
-/// `--set l0=...` rebuilds it at that spacing). Snapped to the water's lattice instead, the
-/// clearance was 24 mm at 4 mm and 26 mm at 2 mm, and that alone moved the first contact by
-/// 0.019 s and the peak uplift by half between them (a 4 mm plate raised by 4 mm: first contact
-/// 0.037 s later, the Fz peak 22.7 -> 6.5 N/m):
+/// built*, its leading edge at 1.10 m and (3D) centred across the tank, its thickness, length
+/// and width rounded to whole layers (at least 2 across the thickness, a wall layer on each
+/// face; `--set l0=...` rebuilds it at that spacing). Snapped to the water's lattice instead,
+/// the clearance was 24 mm at 4 mm and 26 mm at 2 mm, and the impact is very sensitive to it:
+/// the 4 mm plate raised by 4 mm made first contact 0.037 s later and the Fz peak 6.5 against
+/// 22.7 N/m (about 9 ms of first contact a millimetre, so the 2 mm between those builds was
+/// worth about 0.019 s):
 ///
 /// | l0 | water as built | underside | clearance | thickness | top above the water | x (leading - trailing) |
 /// |---|---|---|---|---|---|---|
