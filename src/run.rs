@@ -823,13 +823,13 @@ fn view_plots<const D: usize>(case: &Case, sim: &Simulation<D>, dir: &Path) -> R
     let lo = |k: usize| {
         fixed
             .iter()
-            .map(|&n| case.solid[n].min[k])
+            .map(|&n| case.solid[n].built_faces(k, case.l0).0)
             .fold(f64::MAX, f64::min)
     };
     let hi = |k: usize| {
         fixed
             .iter()
-            .map(|&n| case.solid[n].max[k])
+            .map(|&n| case.solid[n].built_faces(k, case.l0).1)
             .fold(f64::MIN, f64::max)
     };
     let (x0, x1) = (lo(0) - 0.25, hi(0) + 0.15);

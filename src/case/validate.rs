@@ -1,6 +1,6 @@
 //! Semantic checks of a case, each failure naming the key and what was expected.
 
-use super::schema::{Case, Motion, Placement};
+use super::schema::{Case, Motion, Placement, SolidBlock};
 use crate::bodies::MotionLaw;
 use crate::error::CaseError;
 
@@ -90,7 +90,7 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
                      min: &[f64],
                      max: &[f64],
                      place: Place,
-                     layers: &dyn Fn(usize) -> Option<i64>|
+                     solid: Option<&SolidBlock>|
      -> Result<(), CaseError> {
         if min.len() != d || max.len() != d {
             return fail(
@@ -126,7 +126,7 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
                         ),
                     );
                 }
-            } else if let Some(cells) = layers(k) {
+            } else if let Some(cells) = solid.map(|b| b.axis_cells(k, l0).layers()) {
                 // a solid is built on the lattice lines nearest its faces (or on its own, from
                 // min): a wall layer on each of two opposite faces needs two cells
                 if cells < 2 {
@@ -167,9 +167,7 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
         return fail("water", "expected at least one [[water]] block".into());
     }
     for (n, b) in case.water.iter().enumerate() {
-        check_box(&format!("water.{n}"), &b.min, &b.max, Place::Water, &|_| {
-            None
-        })?;
+        check_box(&format!("water.{n}"), &b.min, &b.max, Place::Water, None)?;
     }
     for (n, b) in case.solid.iter().enumerate() {
         let fixed = b.motion == Motion::Fixed;
@@ -180,9 +178,7 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
                 "\"exact\" is for a fixed solid (a moving one stays on the lattice, where it may replace a tank wall); expected \"lattice\"".into(),
             );
         }
-        check_box(&format!("solid.{n}"), &b.min, &b.max, place, &|k| {
-            Some(b.axis_cells(k, l0).layers())
-        })?;
+        check_box(&format!("solid.{n}"), &b.min, &b.max, place, Some(b))?;
         if b.placement == Placement::Exact {
             // its size is rounded to whole layers from min: the far faces as built must stay
             // inside the tank too
