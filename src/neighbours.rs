@@ -173,8 +173,9 @@ impl NeighbourList {
         );
     }
 
-    /// Recompute the distances of the listed pairs after small moves of the particles.
-    pub fn refresh_distances<const D: usize>(&mut self, pos: &[Vector<D>]) {
+    /// Recompute the distances of the listed pairs after small moves of the particles: those
+    /// of the pairs with a particle that `moved` (the others are the distances as listed).
+    pub fn refresh_distances<const D: usize>(&mut self, pos: &[Vector<D>], moved: &[bool]) {
         let start = &self.start;
         let j = &self.j;
         self.r.par_chunks_mut(4096).enumerate().for_each(|(c, rs)| {
@@ -186,7 +187,10 @@ impl NeighbourList {
                 while start[i + 1] <= p {
                     i += 1;
                 }
-                *r = crate::dim::norm(&crate::dim::sub(&pos[j[p] as usize], &pos[i])) as Distance;
+                let jp = j[p] as usize;
+                if moved[i] || moved[jp] {
+                    *r = crate::dim::norm(&crate::dim::sub(&pos[jp], &pos[i])) as Distance;
+                }
             }
         });
     }
@@ -408,7 +412,34 @@ mod tests {
         }
     }
 
+    /// After every third particle moves a little, refreshing the pairs of the moved ones gives
+    /// every listed pair its distance at the new positions, to the bit.
+    fn check_refresh<const D: usize>(pos: Vec<Vector<D>>, radius: f64) {
+        let mut list = NeighbourList::new(radius);
+        list.rebuild(&pos);
+        let moved: Vec<bool> = (0..pos.len()).map(|i| i.is_multiple_of(3)).collect();
+        let mut new = pos.clone();
+        for (i, x) in new.iter_mut().enumerate() {
+            if moved[i] {
+                x[0] += 1e-3 * radius * (i as f64).sin();
+            }
+        }
+        list.refresh_distances(&new, &moved);
+        for i in 0..new.len() {
+            for q in list.range(i) {
+                let d = crate::dim::norm(&crate::dim::sub(&new[list.j[q] as usize], &new[i]));
+                assert_eq!(list.r[q], d as Distance, "distance {i}-{}", list.j[q]);
+            }
+        }
+    }
+
     proptest! {
+        #[test]
+        fn a_refresh_of_the_moved_pairs_gives_every_distance(pts in proptest::collection::vec((-1.0f64..1.0, 0.0f64..0.3, -0.5f64..2.0), 0..300), radius in 0.02f64..0.6) {
+            check_refresh::<3>(pts.iter().map(|&(x, y, z)| [x, y, z]).collect(), radius);
+            check_refresh::<2>(pts.into_iter().map(|(x, _, z)| [x, z]).collect(), radius);
+        }
+
         #[test]
         fn rows_near_a_source_equal_brute_force_and_the_rest_are_empty(pts in proptest::collection::vec((-1.0f64..1.0, 0.0f64..0.3, -0.5f64..2.0), 0..300), radius in 0.02f64..0.6) {
             check_near::<3>(pts.iter().map(|&(x, y, z)| [x, y, z]).collect(), radius);

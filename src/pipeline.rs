@@ -70,6 +70,8 @@ pub struct Simulation<const D: usize> {
     /// Velocity gradients of the filter and of the shifting's velocity correction.
     vel_grad: Vec<dim::Matrix<D>>,
     buf_b: Vec<Vector<D>>,
+    /// The particles the collision model moved this step.
+    moved: Vec<bool>,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -141,6 +143,7 @@ impl<const D: usize> Simulation<D> {
             buf_a: vec![],
             vel_grad: vec![],
             buf_b: vec![],
+            moved: vec![],
         };
         rebuild_neighbours(&mut sim.nb, &sim.particles, sim.method.wall_pressure);
         surface::detect(&sim.ops, &sim.nb, &mut sim.particles, &sim.method.surface);
@@ -269,15 +272,20 @@ impl<const D: usize> Simulation<D> {
         laps.lap(&mut self.timing, Stage::Neighbours);
         // 3. collision model
         if m.collision.enabled {
-            self.stats.collisions += collision::collide(
+            let hits = collision::collide(
                 &self.nb,
                 &mut self.particles,
                 &m.collision,
                 self.l0,
                 dt,
                 &mut self.buf_a,
+                &mut self.moved,
             );
-            self.nb.refresh_distances(&self.particles.pos);
+            self.stats.collisions += hits;
+            // without a collision no particle moved: the distances stand
+            if hits > 0 {
+                self.nb.refresh_distances(&self.particles.pos, &self.moved);
+            }
             laps.lap(&mut self.timing, Stage::Explicit);
         }
         laps.lap(&mut self.timing, Stage::Neighbours);

@@ -7,7 +7,8 @@ use crate::neighbours::NeighbourList;
 use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 
-/// Apply the collision model; returns the number of colliding pairs seen from fluid particles.
+/// Apply the collision model; returns the number of colliding pairs seen from fluid particles,
+/// and marks in `moved` the particles it moved.
 pub fn collide<const D: usize>(
     nb: &NeighbourList,
     p: &mut Particles<D>,
@@ -15,6 +16,7 @@ pub fn collide<const D: usize>(
     l0: f64,
     dt: f64,
     buf: &mut Vec<Vector<D>>,
+    moved: &mut Vec<bool>,
 ) -> usize {
     let dist = params.distance * l0;
     let e = params.restitution;
@@ -49,11 +51,14 @@ pub fn collide<const D: usize>(
         })
         .sum();
     let (pos, kind) = (&mut p.pos, &p.kind);
+    moved.resize(pos.len(), false);
     pos.par_iter_mut()
         .zip(buf.par_iter().zip(p.vel.par_iter()))
-        .zip(kind.par_iter())
-        .for_each(|((x, (vn, vo)), k)| {
-            if *k == Kind::Fluid {
+        .zip(kind.par_iter().zip(moved.par_iter_mut()))
+        .for_each(|((x, (vn, vo)), (k, m))| {
+            // a particle whose velocity did not change stays where it is (x + dt 0)
+            *m = *k == Kind::Fluid && vn != vo;
+            if *m {
                 dim::axpy(x, dt, &dim::sub(vn, vo));
             }
         });

@@ -15,6 +15,7 @@
 use super::cycle::{CoarseSolve, Level, add_prolongation, vcycle};
 use super::smoother::Chebyshev;
 use crate::linsolve::{RowProducts, SlicedMatrix, SparseRows};
+use crate::rows::RowBuilder;
 use rayon::prelude::*;
 
 const CHUNK: usize = 512;
@@ -31,6 +32,12 @@ pub struct CarriedFine {
     /// Residual of the current system, and the same on the hierarchy's unknowns.
     res: Vec<f64>,
     res_old: Vec<f64>,
+    /// The prolongator's rows in the current unknowns' order (row u: the hierarchy's row
+    /// `rows[u]`, empty for `NONE`), built at the first cycle after a set-up, so that the
+    /// prolongation is one sliced product.
+    p_now: SlicedMatrix,
+    p_now_built: bool,
+    p_rows: RowBuilder,
 }
 
 impl CarriedFine {
@@ -61,6 +68,7 @@ impl CarriedFine {
         }
         self.res.clear();
         self.res.resize(a.n(), 0.0);
+        self.p_now_built = false;
     }
 
     /// `x = M b` for the current matrix `a`, `levels` the hierarchy.
@@ -92,18 +100,23 @@ impl CarriedFine {
             lv.r.mul(&self.res_old, &mut lv.bc);
         }
         vcycle(&lv.ac, &lv.bc, &mut lv.xc, rest, coarse);
-        let (p, xc) = (&lv.p, &lv.xc);
         if rows.is_empty() {
-            add_prolongation(&lv.p, xc, x, &mut self.res);
+            add_prolongation(&lv.p, &lv.xc, x, &mut self.res);
         } else {
-            x.par_chunks_mut(CHUNK).enumerate().for_each(|(blk, c)| {
-                for (k, xk) in c.iter_mut().enumerate() {
-                    let o = rows[blk * CHUNK + k];
-                    if o != NONE {
-                        *xk += p.row_dot(o as usize, xc);
-                    }
-                }
-            });
+            if !self.p_now_built {
+                let p = &lv.p;
+                self.p_now
+                    .build_rows(&mut self.p_rows, rows.len(), |_, u, cols, vals| {
+                        if rows[u] != NONE {
+                            for (c, v) in p.row(rows[u] as usize) {
+                                cols.push(c);
+                                vals.push(v);
+                            }
+                        }
+                    });
+                self.p_now_built = true;
+            }
+            add_prolongation(&self.p_now, &lv.xc, x, &mut self.res);
         }
         self.smoother.smooth(a, b, x, false);
     }
