@@ -33,17 +33,24 @@ pub struct CarriedFine {
     res: Vec<f64>,
     res_old: Vec<f64>,
     /// The prolongator's rows in the current unknowns' order (row u: the hierarchy's row
-    /// `rows[u]`, empty for `NONE`), built at the first cycle after a set-up, so that the
-    /// prolongation is one sliced product.
+    /// `rows[u]`, empty for `NONE`), so that the prolongation is one sliced product; unused
+    /// when `rows` is empty.
     p_now: SlicedMatrix,
-    p_now_built: bool,
     p_rows: RowBuilder,
 }
 
 impl CarriedFine {
     /// Set up for `a` (its diagonal `diag`, positive); `map[u]` is the hierarchy's unknown of
-    /// current unknown u (`NONE` if none; an empty map: the same unknowns).
-    pub fn setup(&mut self, a: &impl SparseRows, diag: &[f64], degree: usize, map: &[u32]) {
+    /// current unknown u (`NONE` if none; an empty map: the same unknowns); `p` the
+    /// hierarchy's finest prolongator.
+    pub fn setup(
+        &mut self,
+        a: &impl SparseRows,
+        diag: &[f64],
+        degree: usize,
+        map: &[u32],
+        p: &SlicedMatrix,
+    ) {
         self.smoother.setup(a, diag, degree);
         self.rows.clear();
         if !map.is_empty() {
@@ -65,10 +72,19 @@ impl CarriedFine {
                     best.1
                 })
                 .collect_into_vec(&mut self.rows);
+            let rows = &self.rows;
+            self.p_now
+                .build_rows(&mut self.p_rows, rows.len(), |_, u, cols, vals| {
+                    if rows[u] != NONE {
+                        for (c, v) in p.row(rows[u] as usize) {
+                            cols.push(c);
+                            vals.push(v);
+                        }
+                    }
+                });
         }
         self.res.clear();
         self.res.resize(a.n(), 0.0);
-        self.p_now_built = false;
     }
 
     /// `x = M b` for the current matrix `a`, `levels` the hierarchy.
@@ -103,19 +119,6 @@ impl CarriedFine {
         if rows.is_empty() {
             add_prolongation(&lv.p, &lv.xc, x, &mut self.res);
         } else {
-            if !self.p_now_built {
-                let p = &lv.p;
-                self.p_now
-                    .build_rows(&mut self.p_rows, rows.len(), |_, u, cols, vals| {
-                        if rows[u] != NONE {
-                            for (c, v) in p.row(rows[u] as usize) {
-                                cols.push(c);
-                                vals.push(v);
-                            }
-                        }
-                    });
-                self.p_now_built = true;
-            }
             add_prolongation(&self.p_now, &lv.xc, x, &mut self.res);
         }
         self.smoother.smooth(a, b, x, false);

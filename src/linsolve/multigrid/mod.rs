@@ -179,7 +179,10 @@ impl SmoothedAggregation {
             let clock = Instant::now();
             self.carry.carry(ids);
             positive_diagonal(a, &mut self.diag)?;
-            self.fine.setup(a, &self.diag, s.degree, self.carry.map());
+            // carried only with a level above the coarsest (`builds_next`)
+            let p = &self.levels[0].p;
+            self.fine
+                .setup(a, &self.diag, s.degree, self.carry.map(), p);
             self.timing.aggregate_s += clock.elapsed().as_secs_f64();
             return Ok(false);
         }
