@@ -443,6 +443,12 @@ impl RowProducts for SlicedMatrix {
 /// the last perhaps cut short). Every column is below `x.len()` (checked by the caller).
 fn slices_dot(bounds: &[usize], col: &[u32], val: &[Entry], x: &[f64], out: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx512f") && x.len() <= i32::MAX as usize {
+        // SAFETY: AVX-512F is present; the rest as for AVX2 below.
+        unsafe { slices_dot_avx512(bounds, col, val, x, out) };
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") && x.len() <= i32::MAX as usize {
         // SAFETY: AVX2 is present; every column indexes x (the caller checked x against
         // the largest column) and fits an i32; slices hold whole passes of SLICE entries.
@@ -514,6 +520,83 @@ unsafe fn slices_dot_avx2(
             unsafe { _mm256_storeu_pd(sum.as_mut_ptr(), acc) };
             o.copy_from_slice(&sum[..o.len()]);
         }
+    }
+}
+
+/// [`slices_dot`] with AVX-512: two slices side by side, one gather of their eight x entries
+/// a pass while both have entries (the longer one's rest as in [`slices_dot_avx2`]); each lane
+/// is still one row's sum in column order, not fused: the same bits.
+///
+/// # Safety
+/// The CPU has AVX-512F; otherwise as [`slices_dot_avx2`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn slices_dot_avx512(
+    bounds: &[usize],
+    col: &[u32],
+    val: &[Entry],
+    x: &[f64],
+    out: &mut [f64],
+) {
+    use std::arch::x86_64::*;
+    let xp = x.as_ptr();
+    let mut s = 0;
+    for o in out.chunks_mut(2 * SLICE) {
+        if o.len() <= SLICE {
+            // SAFETY: as the caller's
+            unsafe { slices_dot_avx2(&bounds[s..s + 2], col, val, x, o) };
+            break;
+        }
+        let (a0, a1, b1) = (bounds[s], bounds[s + 1], bounds[s + 2]);
+        assert!(
+            b1 <= col.len()
+                && b1 <= val.len()
+                && (a1 - a0).is_multiple_of(SLICE)
+                && (b1 - a1).is_multiple_of(SLICE)
+        );
+        let common = (a1 - a0).min(b1 - a1);
+        let mut acc = _mm512_setzero_pd();
+        let mut k = 0;
+        while k < common {
+            // SAFETY: a0 + k + 4 <= a1 and a1 + k + 4 <= b1 lie within col and val (asserted)
+            let (v, xv) = unsafe {
+                let ia = _mm_loadu_si128(col.as_ptr().add(a0 + k) as *const __m128i);
+                let ib = _mm_loadu_si128(col.as_ptr().add(a1 + k) as *const __m128i);
+                let idx = _mm256_set_m128i(ib, ia);
+                let va = _mm_loadu_ps(val.as_ptr().add(a0 + k));
+                let vb = _mm_loadu_ps(val.as_ptr().add(a1 + k));
+                let v = _mm512_cvtps_pd(_mm256_set_m128(vb, va));
+                (v, _mm512_i32gather_pd::<8>(idx, xp as *const f64))
+            };
+            acc = _mm512_add_pd(acc, _mm512_mul_pd(v, xv));
+            k += SLICE;
+        }
+        // the longer slice's rest, one half of the sums
+        let mut lo = _mm512_castpd512_pd256(acc);
+        let mut hi = _mm512_extractf64x4_pd::<1>(acc);
+        let (rest, start, half) = if a1 - a0 > common {
+            (a1 - a0, a0, &mut lo)
+        } else {
+            (b1 - a1, a1, &mut hi)
+        };
+        while k < rest {
+            // SAFETY: start + k + 4 lies within its slice (asserted)
+            let (v, xv) = unsafe {
+                let idx = _mm_loadu_si128(col.as_ptr().add(start + k) as *const __m128i);
+                let v = _mm256_cvtps_pd(_mm_loadu_ps(val.as_ptr().add(start + k)));
+                (v, _mm256_i32gather_pd::<8>(xp, idx))
+            };
+            *half = _mm256_add_pd(*half, _mm256_mul_pd(v, xv));
+            k += SLICE;
+        }
+        let mut sum = [0.0f64; 2 * SLICE];
+        // SAFETY: sum holds eight f64
+        unsafe {
+            _mm256_storeu_pd(sum.as_mut_ptr(), lo);
+            _mm256_storeu_pd(sum.as_mut_ptr().add(SLICE), hi);
+        }
+        o.copy_from_slice(&sum[..o.len()]);
+        s += 2;
     }
 }
 
