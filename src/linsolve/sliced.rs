@@ -566,7 +566,7 @@ unsafe fn slices_dot_avx512(
                 let va = _mm_loadu_ps(val.as_ptr().add(a0 + k));
                 let vb = _mm_loadu_ps(val.as_ptr().add(a1 + k));
                 let v = _mm512_cvtps_pd(_mm256_set_m128(vb, va));
-                (v, _mm512_i32gather_pd::<8>(idx, xp as *const f64))
+                (v, _mm512_i32gather_pd::<8>(idx, xp))
             };
             acc = _mm512_add_pd(acc, _mm512_mul_pd(v, xv));
             k += SLICE;
