@@ -589,13 +589,21 @@ unsafe fn slices_dot_avx512(
             *half = _mm256_add_pd(*half, _mm256_mul_pd(v, xv));
             k += SLICE;
         }
-        let mut sum = [0.0f64; 2 * SLICE];
-        // SAFETY: sum holds eight f64
-        unsafe {
-            _mm256_storeu_pd(sum.as_mut_ptr(), lo);
-            _mm256_storeu_pd(sum.as_mut_ptr().add(SLICE), hi);
+        if o.len() == 2 * SLICE {
+            // SAFETY: o holds eight f64
+            unsafe {
+                _mm256_storeu_pd(o.as_mut_ptr(), lo);
+                _mm256_storeu_pd(o.as_mut_ptr().add(SLICE), hi);
+            }
+        } else {
+            let mut sum = [0.0f64; 2 * SLICE];
+            // SAFETY: sum holds eight f64
+            unsafe {
+                _mm256_storeu_pd(sum.as_mut_ptr(), lo);
+                _mm256_storeu_pd(sum.as_mut_ptr().add(SLICE), hi);
+            }
+            o.copy_from_slice(&sum[..o.len()]);
         }
-        o.copy_from_slice(&sum[..o.len()]);
         s += 2;
     }
 }
