@@ -54,22 +54,26 @@ impl Chebyshev {
         let sigma = theta / delta;
         let mut rho = 1.0 / sigma;
         let inv = &self.inv_diag;
+        if self.degree == 1 {
+            self.step(a, b, x, zero, theta);
+            return;
+        }
         // res = D^-1 (b - A x), d = res / theta
         {
             let xr = &*x;
             self.res
                 .par_chunks_mut(CHUNK)
                 .zip(self.d.par_chunks_mut(CHUNK))
+                .zip(b.par_chunks(CHUNK).zip(inv.par_chunks(CHUNK)))
                 .enumerate()
-                .for_each(|(blk, (rc, dc))| {
+                .for_each(|(blk, ((rc, dc), (bc, ic)))| {
                     if !zero {
                         a.rows_dot(blk * CHUNK, xr, rc);
                     }
-                    for k in 0..rc.len() {
-                        let i = blk * CHUNK + k;
-                        let ri = if zero { b[i] } else { b[i] - rc[k] };
-                        rc[k] = inv[i] * ri;
-                        dc[k] = rc[k] / theta;
+                    for (((r, d), &bi), &ii) in rc.iter_mut().zip(dc).zip(bc).zip(ic) {
+                        let ri = if zero { bi } else { bi - *r };
+                        *r = ii * ri;
+                        *d = *r / theta;
                     }
                 });
         }
@@ -98,12 +102,44 @@ impl Chebyshev {
             std::mem::swap(&mut self.d, &mut self.d2);
             set = false;
         }
-        let d = &self.d;
-        x.par_chunks_mut(CHUNK).enumerate().for_each(|(blk, xc)| {
-            for (k, xk) in xc.iter_mut().enumerate() {
-                let i = blk * CHUNK + k;
-                *xk = if set { d[i] } else { *xk + d[i] };
-            }
-        });
+        x.par_chunks_mut(CHUNK)
+            .zip(self.d.par_chunks(CHUNK))
+            .for_each(|(xc, dc)| {
+                for (xk, &dk) in xc.iter_mut().zip(dc) {
+                    *xk = if set { dk } else { *xk + dk };
+                }
+            });
+    }
+
+    /// The smoothing of degree 1, one damped Jacobi step: `x <- x + D^-1 (b - A x) / theta`
+    /// (the general recurrence's first step and last update in one pass, the same bits).
+    fn step(&mut self, a: &impl RowProducts, b: &[f64], x: &mut [f64], zero: bool, theta: f64) {
+        let inv = &self.inv_diag;
+        if zero {
+            x.par_chunks_mut(CHUNK)
+                .zip(b.par_chunks(CHUNK).zip(inv.par_chunks(CHUNK)))
+                .for_each(|(xc, (bc, ic))| {
+                    for ((xk, &bi), &ii) in xc.iter_mut().zip(bc).zip(ic) {
+                        *xk = ii * bi / theta;
+                    }
+                });
+            return;
+        }
+        // A x first (every task reads x beyond its rows), then the update
+        {
+            let xr = &*x;
+            self.res
+                .par_chunks_mut(CHUNK)
+                .enumerate()
+                .for_each(|(blk, rc)| a.rows_dot(blk * CHUNK, xr, rc));
+        }
+        x.par_chunks_mut(CHUNK)
+            .zip(self.res.par_chunks(CHUNK))
+            .zip(b.par_chunks(CHUNK).zip(inv.par_chunks(CHUNK)))
+            .for_each(|((xc, rc), (bc, ic))| {
+                for (((xk, &ax), &bi), &ii) in xc.iter_mut().zip(rc).zip(bc).zip(ic) {
+                    *xk += ii * (bi - ax) / theta;
+                }
+            });
     }
 }
