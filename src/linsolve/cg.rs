@@ -140,15 +140,13 @@ pub fn conjugate_gradient<A: RowProducts + ?Sized>(
             let (p, q) = (&w.p, &w.q);
             x.par_chunks_mut(BLOCK)
                 .zip(w.r.par_chunks_mut(BLOCK))
-                .enumerate()
-                .map(|(blk, (xc, rc))| {
-                    let lo = blk * BLOCK;
+                .zip(p.par_chunks(BLOCK).zip(q.par_chunks(BLOCK)))
+                .map(|((xc, rc), (pc, qc))| {
                     let mut rr = 0.0;
-                    for k in 0..xc.len() {
-                        let i = lo + k;
-                        xc[k] += alpha * p[i];
-                        rc[k] -= alpha * q[i];
-                        rr += rc[k] * rc[k];
+                    for (((xk, rk), &pk), &qk) in xc.iter_mut().zip(rc).zip(pc).zip(qc) {
+                        *xk += alpha * pk;
+                        *rk -= alpha * qk;
+                        rr += *rk * *rk;
                     }
                     rr
                 })
@@ -169,13 +167,13 @@ pub fn conjugate_gradient<A: RowProducts + ?Sized>(
         let beta = rz_new / rz;
         rz = rz_new;
         {
-            let z = &w.z;
-            w.p.par_chunks_mut(BLOCK).enumerate().for_each(|(blk, pc)| {
-                let lo = blk * BLOCK;
-                for (k, pk) in pc.iter_mut().enumerate() {
-                    *pk = z[lo + k] + beta * *pk;
-                }
-            });
+            w.p.par_chunks_mut(BLOCK)
+                .zip(w.z.par_chunks(BLOCK))
+                .for_each(|(pc, zc)| {
+                    for (pk, &zk) in pc.iter_mut().zip(zc) {
+                        *pk = zk + beta * *pk;
+                    }
+                });
         }
     }
     Err(SolverError::NotConverged {
