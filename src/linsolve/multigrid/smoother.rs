@@ -55,10 +55,11 @@ impl Chebyshev {
         let mut rho = 1.0 / sigma;
         let inv = &self.inv_diag;
         if self.degree == 1 {
-            self.step(a, b, x, zero, theta);
+            self.step(a, b, x, zero, 1.0 / theta);
             return;
         }
-        // res = D^-1 (b - A x), d = res / theta
+        // res = D^-1 (b - A x), d = res / theta (times the reciprocal: no division a row)
+        let inv_theta = 1.0 / theta;
         {
             let xr = &*x;
             self.res
@@ -73,7 +74,7 @@ impl Chebyshev {
                     for (((r, d), &bi), &ii) in rc.iter_mut().zip(dc).zip(bc).zip(ic) {
                         let ri = if zero { bi } else { bi - *r };
                         *r = ii * ri;
-                        *d = *r / theta;
+                        *d = *r * inv_theta;
                     }
                 });
         }
@@ -111,16 +112,17 @@ impl Chebyshev {
             });
     }
 
-    /// The smoothing of degree 1, one damped Jacobi step: `x <- x + D^-1 (b - A x) / theta`
-    /// (the general recurrence's first step and last update in one pass, the same bits).
-    fn step(&mut self, a: &impl RowProducts, b: &[f64], x: &mut [f64], zero: bool, theta: f64) {
+    /// The smoothing of degree 1, one damped Jacobi step: `x <- x + D^-1 (b - A x) / theta`,
+    /// `inv_theta` = 1 / theta (the general recurrence's first step and last update in one
+    /// pass, the same bits).
+    fn step(&mut self, a: &impl RowProducts, b: &[f64], x: &mut [f64], zero: bool, inv_theta: f64) {
         let inv = &self.inv_diag;
         if zero {
             x.par_chunks_mut(CHUNK)
                 .zip(b.par_chunks(CHUNK).zip(inv.par_chunks(CHUNK)))
                 .for_each(|(xc, (bc, ic))| {
                     for ((xk, &bi), &ii) in xc.iter_mut().zip(bc).zip(ic) {
-                        *xk = ii * bi / theta;
+                        *xk = ii * bi * inv_theta;
                     }
                 });
             return;
@@ -138,7 +140,7 @@ impl Chebyshev {
             .zip(b.par_chunks(CHUNK).zip(inv.par_chunks(CHUNK)))
             .for_each(|((xc, rc), (bc, ic))| {
                 for (((xk, &ax), &bi), &ii) in xc.iter_mut().zip(rc).zip(bc).zip(ic) {
-                    *xk += ii * (bi - ax) / theta;
+                    *xk += ii * (bi - ax) * inv_theta;
                 }
             });
     }
