@@ -176,16 +176,22 @@ fn lay_out<S: Sync>(
         let mut end = first;
         for (s, lens) in count.chunks(SLICE).enumerate() {
             let width = lens.iter().max().copied().unwrap_or(0);
-            // each lane's first entry in the task's buffers
-            let mut at = [0usize; SLICE];
+            // each lane's entries in the task's buffers
+            let mut lanes: [(&[u32], &[f64]); SLICE] = [(&[], &[]); SLICE];
             for (r, &len) in lens.iter().enumerate() {
-                at[r] = row_start;
+                let e = row_start..row_start + len;
+                lanes[r] = (&a[e.clone()], &b[e]);
                 row_start += len;
                 l[s * SLICE + r] = len as u32;
             }
-            let entry = |r: usize, k: usize| (a[at[r] + k], b[at[r] + k]);
             let n = SLICE * width;
-            write_slice(lens, width, entry, &mut col[q..q + n], &mut val[q..q + n]);
+            write_slice(
+                &lanes[..lens.len()],
+                width,
+                |v| v as Entry,
+                &mut col[q..q + n],
+                &mut val[q..q + n],
+            );
             q += n;
             end += n;
             e[s] = end;
@@ -373,19 +379,16 @@ fn fill_slices(a: &CsrMatrix, bounds: &[usize], first: usize, col: &mut [u32], v
         let top = (first + s) * SLICE;
         let rows = (top + SLICE).min(a.n) - top;
         let width = (w[1] - w[0]) / SLICE;
-        let mut lens = [0usize; SLICE];
-        for (r, l) in lens[..rows].iter_mut().enumerate() {
-            *l = a.row_len(top + r);
+        let mut lanes: [(&[u32], &[Entry]); SLICE] = [(&[], &[]); SLICE];
+        for (r, l) in lanes[..rows].iter_mut().enumerate() {
+            let e = a.row_start[top + r]..a.row_start[top + r + 1];
+            *l = (&a.col[e.clone()], &a.val[e]);
         }
-        let entry = |r: usize, k: usize| {
-            let e = a.row_start[top + r] + k;
-            (a.col[e], f64::from(a.val[e]))
-        };
         let n = SLICE * width;
         write_slice(
-            &lens[..rows],
+            &lanes[..rows],
             width,
-            entry,
+            |v| v,
             &mut col[q..q + n],
             &mut val[q..q + n],
         );
@@ -393,31 +396,40 @@ fn fill_slices(a: &CsrMatrix, bounds: &[usize], first: usize, col: &mut [u32], v
     }
 }
 
-/// Lay out one slice of `lens.len()` (at most [`SLICE`]) rows, `width` passes, into `col` and
-/// `val`: lane r's k-th entry is `entry(r, k)`. Past a row's end comes a zero in its last
-/// column; in an empty (or absent) lane a zero in the first column of the slice's first
-/// non-empty row. So a padding entry only adds zero to a column the slice already reads.
-fn write_slice(
-    lens: &[usize],
+/// Lay out one slice of `rows.len()` (at most [`SLICE`]) rows, each its columns and values,
+/// `width` passes, into `col` and `val`: lane r's k-th entry is row r's k-th. Past a row's end
+/// comes a zero in its last column; in an empty (or absent) lane a zero in the first column of
+/// the slice's first non-empty row. So a padding entry only adds zero to a column the slice
+/// already reads.
+fn write_slice<V: Copy>(
+    rows: &[(&[u32], &[V])],
     width: usize,
-    entry: impl Fn(usize, usize) -> (u32, f64),
+    to_entry: impl Fn(V) -> Entry,
     col: &mut [u32],
     val: &mut [Entry],
 ) {
-    let any = lens
+    let any = rows
         .iter()
-        .position(|&l| l > 0)
-        .map_or(0, |r| entry(r, 0).0);
-    let mut q = 0;
-    for k in 0..width {
-        for r in 0..SLICE {
-            let (c, v) = match lens.get(r) {
-                Some(&len) if k < len => entry(r, k),
-                Some(&len) if len > 0 => (entry(r, len - 1).0, 0.0),
-                _ => (any, 0.0),
-            };
-            (col[q], val[q]) = (c, v as Entry);
-            q += 1;
+        .find_map(|(c, _)| c.first().copied())
+        .unwrap_or(0);
+    let n = SLICE * width;
+    if n == 0 {
+        return;
+    }
+    let (col, val) = (&mut col[..n], &mut val[..n]);
+    for r in 0..SLICE {
+        let (rc, rv) = rows.get(r).copied().unwrap_or((&[], &[]));
+        let pad = rc.last().copied().unwrap_or(any);
+        let mut lane = col[r..]
+            .iter_mut()
+            .step_by(SLICE)
+            .zip(val[r..].iter_mut().step_by(SLICE));
+        // the row first: its end leaves the lane's next slot unconsumed
+        for ((&ec, &ev), (c, v)) in rc.iter().zip(rv).zip(lane.by_ref()) {
+            (*c, *v) = (ec, to_entry(ev));
+        }
+        for (c, v) in lane {
+            (*c, *v) = (pad, 0.0);
         }
     }
 }
