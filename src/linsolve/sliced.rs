@@ -1,8 +1,9 @@
 //! The matrix of a solve in sliced ELLPACK form (SELL-4) for its products with vectors: the
 //! rows in slices of four, each slice padded to its longest row and stored entry by entry
 //! across its four rows, so one pass multiplies four rows at once (four independent sums, and
-//! with AVX2 one gather of the four x entries). Each row is summed in column order from zero,
-//! its padding (zeros) last: the sums of the CSR product, to the last bit.
+//! with AVX2 one gather of the four x entries; with AVX-512 two slices side by side, one
+//! gather of eight). Each row is summed in column order from zero, its padding (zeros) last:
+//! the sums of the CSR product, to the last bit, on every path.
 //!
 //! The pressure matrix is assembled straight into this form (its only form); each row's length
 //! is kept, so the multigrid set-up reads its rows too ([`SparseRows`]). The multigrid's P, R
@@ -781,10 +782,26 @@ mod tests {
                 );
                 assert_eq!(r[i].to_bits(), (b[i] - d).to_bits(), "row {i}");
             }
-            // the portable loop too (the products above take AVX2 where the CPU has it)
+            // every other path too (the products above take the widest the CPU has)
+            let same = |ys: &[f64]| ys.iter().zip(&y).all(|(u, v)| u.to_bits() == v.to_bits());
             let mut ys = vec![0.0; n];
             slices_dot_scalar(&s.slice_start, &s.col, &s.val, &x, &mut ys);
-            assert!(ys.iter().zip(&y).all(|(u, v)| u.to_bits() == v.to_bits()));
+            assert!(same(&ys), "scalar, {n} rows");
+            #[cfg(target_arch = "x86_64")]
+            {
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    ys.fill(f64::NAN);
+                    // SAFETY: AVX2 is present; the columns index x; whole passes
+                    unsafe { slices_dot_avx2(&s.slice_start, &s.col, &s.val, &x, &mut ys) };
+                    assert!(same(&ys), "AVX2, {n} rows");
+                }
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    ys.fill(f64::NAN);
+                    // SAFETY: AVX-512F is present; as above
+                    unsafe { slices_dot_avx512(&s.slice_start, &s.col, &s.val, &x, &mut ys) };
+                    assert!(same(&ys), "AVX-512, {n} rows");
+                }
+            }
         }
     }
 }
