@@ -456,8 +456,12 @@ impl RowProducts for SlicedMatrix {
 /// the last perhaps cut short). Every column is below `x.len()` (checked by the caller).
 fn slices_dot(bounds: &[usize], col: &[u32], val: &[Entry], x: &[f64], out: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx512f") && x.len() <= i32::MAX as usize {
-        // SAFETY: AVX-512F is present; the rest as for AVX2 below.
+    if std::arch::is_x86_feature_detected!("avx512f")
+        && std::arch::is_x86_feature_detected!("avx2")
+        && x.len() <= i32::MAX as usize
+    {
+        // SAFETY: AVX-512F and AVX2 are present (its last odd slice takes the AVX2 loop); the
+        // rest as for AVX2 below.
         unsafe { slices_dot_avx512(bounds, col, val, x, out) };
         return;
     }
@@ -541,7 +545,7 @@ unsafe fn slices_dot_avx2(
 /// is still one row's sum in column order, not fused: the same bits.
 ///
 /// # Safety
-/// The CPU has AVX-512F; otherwise as [`slices_dot_avx2`].
+/// The CPU has AVX-512F and AVX2; otherwise as [`slices_dot_avx2`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn slices_dot_avx512(
@@ -795,9 +799,11 @@ mod tests {
                     unsafe { slices_dot_avx2(&s.slice_start, &s.col, &s.val, &x, &mut ys) };
                     assert!(same(&ys), "AVX2, {n} rows");
                 }
-                if std::arch::is_x86_feature_detected!("avx512f") {
+                if std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx2")
+                {
                     ys.fill(f64::NAN);
-                    // SAFETY: AVX-512F is present; as above
+                    // SAFETY: AVX-512F and AVX2 are present; as above
                     unsafe { slices_dot_avx512(&s.slice_start, &s.col, &s.val, &x, &mut ys) };
                     assert!(same(&ys), "AVX-512, {n} rows");
                 }
