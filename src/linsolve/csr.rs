@@ -214,16 +214,6 @@ pub trait SparseRows: Sync {
             .map_or(0.0, |(_, v)| v)
     }
 
-    /// Row i times x, summed in column order from zero (the bits of [`CsrMatrix::row_dot`]).
-    #[inline]
-    fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
-        let mut s = 0.0;
-        for (c, v) in self.row(i) {
-            s += v * x[c as usize];
-        }
-        s
-    }
-
     /// The diagonal entries into `d` (zero where absent).
     fn diagonal(&self, d: &mut Vec<f64>) {
         d.clear();
