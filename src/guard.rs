@@ -3,6 +3,10 @@
 //! particle outside the tank or inside a solid); before a step, the time step against its
 //! floor; the pressure solver reports its own failure. The diagnosis names the step, the
 //! time, the particles at fault, the largest speed and the last pressure solve.
+//!
+//! Water that goes over the top of the tank's walls is not a failure: before the check, a
+//! fluid particle above the walls' top and outside the tank's inner faces is taken out of the
+//! flow ([`Guard::spill`], `Kind::Spilled`).
 
 use crate::bodies::Bodies;
 use crate::case::Case;
@@ -20,7 +24,7 @@ const NAMED: usize = 10;
 pub struct Guard<const D: usize> {
     /// Fluid particle centres must lie in lo..hi: the tank's inner faces widened to the centre
     /// planes of the second wall layer (1.5 l0 out: a particle beyond has passed the first
-    /// layer); the top at three tank heights.
+    /// layer); the top at 20 tank heights, the height a particle under the speed limit can reach.
     lo: [f64; D],
     hi: [f64; D],
     /// By body (the tank excluded): the box of the body's particle centres at rest, shrunk by
@@ -29,6 +33,12 @@ pub struct Guard<const D: usize> {
     boxes: Vec<(usize, [f64; D], [f64; D])>,
     /// A fluid speed above this is a blow-up (m/s).
     pub speed_limit: f64,
+    /// The tank's inner faces across the horizontal axes (x lengthened behind a paddle's
+    /// sweep, as the builder lays the floor) and the top of its walls: fluid above the top and
+    /// outside these faces has gone over a wall.
+    inner_lo: [f64; D],
+    inner_hi: [f64; D],
+    wall_top: f64,
 }
 
 /// What the guard found.
@@ -48,7 +58,7 @@ impl<const D: usize> Guard<D> {
         if D == 3 {
             hi[1] = case.tank.width + margin;
         }
-        hi[D - 1] = 3.0 * case.tank.height;
+        hi[D - 1] = 20.0 * case.tank.height;
         // a moving solid (a piston) may take the fluid beyond the tank's faces along x: widen
         // by its extreme displacements over the run
         for body in bodies.list.iter().skip(1).filter(|b| !b.motion.is_fixed()) {
@@ -57,14 +67,9 @@ impl<const D: usize> Guard<D> {
                 .iter()
                 .map(|&i| p.pos[i][0])
                 .fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x), b.max(x)));
-            let n = 2000;
-            for k in 0..=n {
-                let x = body
-                    .motion
-                    .displacement(case.end_time * k as f64 / n as f64);
-                lo[0] = lo[0].min(xlo + x);
-                hi[0] = hi[0].max(xhi + x);
-            }
+            let (dlo, dhi) = body.motion.displacement_range(case.end_time);
+            lo[0] = lo[0].min(xlo + dlo);
+            hi[0] = hi[0].max(xhi + dhi);
         }
         let boxes = bodies
             .list
@@ -87,12 +92,44 @@ impl<const D: usize> Guard<D> {
                 (0..D).all(|k| bhi[k] > blo[k]).then_some((b, blo, bhi))
             })
             .collect();
+        let (x_lo, x_hi) = crate::case::swept_ends(case);
+        let mut inner_lo = [f64::NEG_INFINITY; D];
+        let mut inner_hi = [f64::INFINITY; D];
+        (inner_lo[0], inner_hi[0]) = (x_lo, x_hi);
+        if D == 3 {
+            (inner_lo[1], inner_hi[1]) = (0.0, case.tank.width);
+        }
         Self {
             lo,
             hi,
             boxes,
             speed_limit: (2.0 * case.fluid.gravity.max(1.0) * 20.0 * case.tank.height).sqrt(),
+            inner_lo,
+            inner_hi,
+            wall_top: case.tank.height,
         }
+    }
+
+    /// Take out of the flow every fluid particle that has gone over the top of the tank's
+    /// walls: above the top and outside the inner faces. It becomes `Kind::Spilled`, at rest
+    /// where it is. Returns how many were taken out.
+    pub fn spill(&self, p: &mut Particles<D>) -> usize {
+        let mut n = 0;
+        for i in 0..p.len() {
+            let x = &p.pos[i];
+            if p.kind[i] == Kind::Fluid
+                && x[D - 1] > self.wall_top
+                && (0..D - 1).any(|k| x[k] < self.inner_lo[k] || x[k] > self.inner_hi[k])
+            {
+                p.kind[i] = Kind::Spilled;
+                p.vel[i] = [0.0; D];
+                p.pressure[i] = 0.0;
+                p.surface[i] = false;
+                p.carrier[i] = false;
+                n += 1;
+            }
+        }
+        n
     }
 
     /// Check the state after a step at time `t`.
@@ -139,7 +176,7 @@ impl<const D: usize> Guard<D> {
             return Err(Trip {
                 reason: "left the domain",
                 detail: format!(
-                    "{} fluid particles left the domain (through a tank wall or the floor, past its first particle layer, or above three tank heights), the first at {:?}",
+                    "{} fluid particles left the domain (through a tank wall or the floor, past its first particle layer, or above 20 tank heights), the first at {:?}",
                     out.len(),
                     p.pos[out[0]]
                 ),

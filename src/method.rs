@@ -351,6 +351,15 @@ pub struct MethodParams {
     /// Largest time step (s); 0 means C l0 / sqrt(g d) with d the deepest still water.
     pub dt_max: f64,
     pub wall_pressure: WallPressure,
+    /// With the extrapolated wall pressure: a free-surface fluid particle moving away from a
+    /// side wall (a wall particle whose normal is within 60 degrees of horizontal) is let go,
+    /// its impulse term in the wall condition counting approach only; the water below the
+    /// surface, and any water on a floor or under a ceiling, is still held both ways. Off, the
+    /// wall pulls a separating film back with rho U.n d_n / dt, a suction that grows as the
+    /// step shrinks: a film falling down a wall after a splash drew -4.7e5 Pa and blew up a
+    /// falling-block case at 1.0 s. (Let go from the floor too, a dam-break front's tip hopped
+    /// off it.)
+    pub surface_separation: bool,
     pub solver: SolverParams,
     /// Sort the fluid particles along the cells every this many steps (0: never). Changes
     /// only the order of sums, not the method.
@@ -381,6 +390,7 @@ impl Default for MethodParams {
             courant: 0.2,
             dt_max: 0.0,
             wall_pressure: WallPressure::Extrapolated,
+            surface_separation: true,
             solver: SolverParams::default(),
             reorder_interval: 20,
             reorder_order: ParticleOrder::Lattice,

@@ -65,48 +65,65 @@ impl NeighbourList {
 
     /// Rebuild the list for the given positions.
     pub fn rebuild<const D: usize>(&mut self, pos: &[Vector<D>]) {
-        self.build(pos, None::<(fn(usize) -> bool, fn(usize) -> bool)>);
+        self.build(pos, None::<(fn(usize) -> bool, fn(usize) -> bool)>, |_| {
+            false
+        });
     }
 
     /// Rebuild the list, leaving empty the row of every particle with `optional(i)` that has no
     /// particle with `source(j)` within the radius (e.g. a dummy particle far from any fluid,
     /// whose neighbours nothing reads). Every other row is the exact one; the rows kept still
-    /// list the particles whose rows are empty.
+    /// list the particles whose rows are empty. A particle with `absent(i)` is in no row and
+    /// has an empty one (fluid taken out of the flow).
     pub fn rebuild_near<const D: usize>(
         &mut self,
         pos: &[Vector<D>],
         optional: impl Fn(usize) -> bool + Sync,
         source: impl Fn(usize) -> bool + Sync,
+        absent: impl Fn(usize) -> bool + Sync,
     ) {
-        self.build(pos, Some((optional, source)));
+        self.build(pos, Some((optional, source)), absent);
     }
 
-    fn build<const D: usize, O, S>(&mut self, pos: &[Vector<D>], prune: Option<(O, S)>)
-    where
+    fn build<const D: usize, O, S, A>(
+        &mut self,
+        pos: &[Vector<D>],
+        prune: Option<(O, S)>,
+        absent: A,
+    ) where
         O: Fn(usize) -> bool + Sync,
         S: Fn(usize) -> bool + Sync,
+        A: Fn(usize) -> bool + Sync,
     {
         let n = pos.len();
         let grid = Grid::<D>::fit(pos, self.radius);
-        // counting sort of particles by cell
+        // counting sort of particles by cell; the absent ones go to a last bucket, which no
+        // cell's adjacent runs reach
         self.cell_of.resize(n, 0);
         self.cell_of
             .par_iter_mut()
             .zip(pos.par_iter())
+            .enumerate()
             .with_min_len(4096)
-            .for_each(|(c, p)| *c = grid.cell(p) as u32);
+            .for_each(|(i, (c, p))| {
+                *c = if absent(i) {
+                    grid.total as u32
+                } else {
+                    grid.cell(p) as u32
+                }
+            });
         self.cell_start.clear();
-        self.cell_start.resize(grid.total + 1, 0);
+        self.cell_start.resize(grid.total + 2, 0);
         for &c in &self.cell_of {
             self.cell_start[c as usize + 1] += 1;
         }
-        for c in 0..grid.total {
+        for c in 0..=grid.total {
             self.cell_start[c + 1] += self.cell_start[c];
         }
         // the cells holding a source particle
         self.cell_has_source.clear();
         if let Some((_, source)) = &prune {
-            self.cell_has_source.resize(grid.total, false);
+            self.cell_has_source.resize(grid.total + 1, false);
             for (i, &c) in self.cell_of.iter().enumerate() {
                 if source(i) {
                     self.cell_has_source[c as usize] = true;
@@ -116,7 +133,7 @@ impl NeighbourList {
         self.sorted.clear();
         self.sorted.resize(n, 0);
         self.fill.clear();
-        self.fill.extend_from_slice(&self.cell_start[..grid.total]);
+        self.fill.extend_from_slice(&self.cell_start[..=grid.total]);
         for (i, &c) in self.cell_of.iter().enumerate() {
             let slot = &mut self.fill[c as usize];
             self.sorted[*slot as usize] = i as u32;
@@ -138,6 +155,9 @@ impl NeighbourList {
         self.rows.build_with(
             n,
             |d2, i, js, rs| {
+                if cell_of[i] as usize == grid.total {
+                    return;
+                }
                 let before = js.len();
                 let pruned = prune.as_ref().filter(|(optional, _)| optional(i));
                 if pruned.is_some() {
@@ -386,21 +406,31 @@ mod tests {
         }
     }
 
-    /// `rebuild_near` with particles `k % 3 == 0` optional and `k % 5 == 0` sources: an
-    /// optional row is empty exactly where no source is within the radius, and every other row
-    /// is the brute-force one.
+    /// `rebuild_near` with particles `k % 3 == 0` optional, `k % 5 == 0` sources and
+    /// `k % 7 == 0` absent: an absent particle has an empty row and is in none, an optional row
+    /// is empty exactly where no source is within the radius, and every other row is the
+    /// brute-force one without the absent particles.
     fn check_near<const D: usize>(pos: Vec<Vector<D>>, radius: f64) {
-        let (optional, source) = (
+        let (optional, source, absent) = (
             |i: usize| i.is_multiple_of(3),
-            |j: usize| j.is_multiple_of(5),
+            |j: usize| j.is_multiple_of(5) && !j.is_multiple_of(7),
+            |k: usize| k.is_multiple_of(7),
         );
         let mut list = NeighbourList::new(radius);
-        list.rebuild_near(&pos, optional, source);
-        let expect = brute(&pos, radius);
+        list.rebuild_near(&pos, optional, source, absent);
+        let mut expect = brute(&pos, radius);
+        for e in expect.iter_mut() {
+            e.retain(|&j| !absent(j as usize));
+        }
         for (i, e) in expect.iter().enumerate() {
             let got: Vec<u32> = list.j[list.range(i)].to_vec();
             let near_source = e.iter().any(|&j| source(j as usize));
-            if optional(i) && !near_source {
+            if absent(i) {
+                assert!(
+                    got.is_empty(),
+                    "particle {i}: absent, an empty row expected"
+                );
+            } else if optional(i) && !near_source {
                 assert!(got.is_empty(), "particle {i}: an empty row expected");
             } else {
                 assert_eq!(&got, e, "particle {i}");

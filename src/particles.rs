@@ -12,15 +12,18 @@ pub enum Kind {
     Wall = 1,
     /// Solid layers behind the wall: only fill the number-density support.
     Dummy = 2,
+    /// Fluid that left the tank over the top of its walls: held where it left, at rest, out of
+    /// the flow (no neighbours, no forces); counted in `summary.json` as `spilled`.
+    Spilled = 3,
 }
 
 impl Kind {
     pub fn is_solid(self) -> bool {
-        !matches!(self, Kind::Fluid)
+        matches!(self, Kind::Wall | Kind::Dummy)
     }
     /// Takes part in the pressure equation and the pressure gradient.
     pub fn has_pressure(self) -> bool {
-        !matches!(self, Kind::Dummy)
+        matches!(self, Kind::Fluid | Kind::Wall)
     }
 }
 

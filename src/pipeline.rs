@@ -72,6 +72,9 @@ pub struct Simulation<const D: usize> {
     buf_b: Vec<Vector<D>>,
     /// The particles the collision model moved this step.
     moved: Vec<bool>,
+    /// Spilled particles at the last warning (the log warns at the first spill and each time
+    /// the count doubles).
+    spill_warned: usize,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -137,6 +140,7 @@ impl<const D: usize> Simulation<D> {
             dt_max,
             guard,
             last_solve: SolveReport::default(),
+            spill_warned: 0,
             method,
             fixed_blocks,
             reorder: Reorder::default(),
@@ -380,6 +384,16 @@ impl<const D: usize> Simulation<D> {
         laps.lap(&mut self.timing, Stage::Correction);
         self.time += dt;
         self.step += 1;
+        if self.guard.spill(&mut self.particles) > 0 {
+            let total = self.particles.count(Kind::Spilled);
+            if total >= 2 * self.spill_warned.max(1) || self.spill_warned == 0 {
+                tracing::warn!(
+                    "t = {:.4} s: {total} fluid particles have gone over the tank's walls (out of the flow, kind 3 in the snapshots)",
+                    self.time
+                );
+                self.spill_warned = total;
+            }
+        }
         self.check_finite()
     }
 
@@ -405,10 +419,11 @@ fn rebuild_neighbours<const D: usize>(
     nb.rebuild_near(
         &p.pos,
         |i| match kind[i] {
-            Kind::Fluid => false,
+            Kind::Fluid | Kind::Spilled => false,
             Kind::Wall => walls_too,
             Kind::Dummy => true,
         },
         |j| kind[j] == Kind::Fluid,
+        |i| kind[i] == Kind::Spilled,
     );
 }

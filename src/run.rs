@@ -404,11 +404,13 @@ fn run_dim<const D: usize>(
     };
     warnings.extend(prog.warnings.iter().cloned());
     let p = &sim.particles;
+    // a restarted run may hold spilled particles already: the fluid as built counts them
     let counts = ParticleCounts {
-        fluid: p.count(Kind::Fluid),
+        fluid: p.count(Kind::Fluid) + p.count(Kind::Spilled),
         wall: p.count(Kind::Wall),
         dummy: p.count(Kind::Dummy),
         total: p.len(),
+        spilled: p.count(Kind::Spilled),
     };
     let mut summary = Summary {
         case: case.name.clone(),
@@ -571,6 +573,7 @@ fn run_dim<const D: usize>(
     summary.ppe_iterations_mean = sim.stats.ppe_iterations_mean();
     summary.ppe_iterations_max = sim.stats.ppe_iterations_max;
     summary.wall_clearances = sim.stats.wall_clearances;
+    summary.particles.spilled = sim.particles.count(Kind::Spilled);
     summary.max_speed_end_m_per_s = sim.max_speed();
     if !interrupted {
         gauge_results(
@@ -759,7 +762,7 @@ fn snapshot_plot<const D: usize>(
     let p = &sim.particles;
     let yc = 0.5 * case.tank.width;
     let particles = (0..p.len())
-        .filter(|&i| D == 2 || (p.pos[i][1] - yc).abs() < l0)
+        .filter(|&i| p.kind[i] != Kind::Spilled && (D == 2 || (p.pos[i][1] - yc).abs() < l0))
         .map(|i| {
             let kind = match (p.kind[i], p.body[i]) {
                 (Kind::Fluid, _) => 0,
@@ -844,6 +847,7 @@ fn view_plots<const D: usize>(case: &Case, sim: &Simulation<D>, dir: &Path) -> R
                 let x = crate::dim::to_3d(&p.pos[i]);
                 let keep = match p.kind[i] {
                     Kind::Fluid => !side || x[1] >= y_near,
+                    Kind::Spilled => false,
                     _ => is_fixed(p.body[i]),
                 };
                 keep && x[0] >= x0 && x[0] <= x1 && x[2] >= z_min

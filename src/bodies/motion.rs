@@ -109,6 +109,18 @@ impl MotionLaw {
     pub fn velocity(&self, t: f64) -> f64 {
         self.state(t).1
     }
+
+    /// The least and largest displacement over `0..=end_time` (sampled at 2000 intervals;
+    /// both 0 for a fixed body): how far the body may go behind and ahead of where it was built.
+    pub fn displacement_range(&self, end_time: f64) -> (f64, f64) {
+        if self.is_fixed() {
+            return (0.0, 0.0);
+        }
+        const N: usize = 2000;
+        (0..=N)
+            .map(|k| self.displacement(end_time * k as f64 / N as f64))
+            .fold((0.0, 0.0), |(lo, hi), x| (f64::min(lo, x), f64::max(hi, x)))
+    }
 }
 
 /// Half-cosine ramp r(tau) and its derivative.

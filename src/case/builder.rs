@@ -2,6 +2,7 @@
 //! blocks with a wall layer on every face and dummies inside (method.md section 2).
 
 use super::schema::{AxisCells, Case};
+use crate::bodies::MotionLaw;
 use crate::particles::{Kind, Particles};
 use crate::waves::{SolitaryWave, apply_solitary};
 use std::collections::HashSet;
@@ -57,6 +58,30 @@ fn position<const D: usize>(idx: [i64; D], l0: f64) -> [f64; D] {
         p[k] = (idx[k] as f64 + 0.5) * l0;
     }
     p
+}
+
+/// The tank's inner ends along x (m): 0 and its length, or further out where a moving solid
+/// (a paddle) takes the water past an end: then the end is behind the solid's farthest
+/// position, so that the floor (and in 3D the side walls) reach under all of its sweep and no
+/// tank wall stands where it passes.
+pub(crate) fn swept_ends(case: &Case) -> (f64, f64) {
+    let (mut x_lo, mut x_hi) = (0.0f64, case.tank.length);
+    for block in &case.solid {
+        let Ok(law) = MotionLaw::from_spec(&block.motion, case) else {
+            continue;
+        };
+        let (back, ahead) = law.displacement_range(case.end_time);
+        let (f0, f1) = block.axis_cells(0, case.l0).faces(case.l0);
+        // water in front of its +x face follows it back to f1 + back, water behind its -x
+        // face forward to f0 + ahead
+        if f1 + back < -1e-9 * case.l0 {
+            x_lo = x_lo.min(f0 + back);
+        }
+        if f0 + ahead > case.tank.length + 1e-9 * case.l0 {
+            x_hi = x_hi.max(f1 + ahead);
+        }
+    }
+    (x_lo, x_hi)
 }
 
 /// Inner size of the tank, (x, z) or (x, y, z).
@@ -173,7 +198,8 @@ pub fn build<const D: usize>(case: &Case) -> Built<D> {
         perturb(&mut p, pert.member, pert.amplitude * l0);
     }
 
-    // the tank: an open box of `layers` solid layers around the inner region
+    // the tank: an open box of `layers` solid layers around the inner region, its floor (and in
+    // 3D its side walls) lengthened behind a paddle that swings back past the tank's end
     let layers = case.wall_layers() as i64;
     let mut n = [0i64; D];
     n[0] = (case.tank.length / l0).round() as i64;
@@ -181,20 +207,25 @@ pub fn build<const D: usize>(case: &Case) -> Built<D> {
         n[1] = (case.tank.width / l0).round() as i64;
     }
     n[D - 1] = (case.tank.height / l0).round() as i64;
+    let (x_lo, x_hi) = swept_ends(case);
+    let mut inner_lo = [0i64; D];
+    let mut inner_hi = n;
+    inner_lo[0] = (x_lo / l0).floor() as i64;
+    inner_hi[0] = (x_hi / l0).ceil() as i64;
     let mut lo = [-layers; D];
     let mut hi = [0i64; D];
     for k in 0..D {
-        hi[k] = n[k] + layers;
+        lo[k] = inner_lo[k] - layers;
+        hi[k] = inner_hi[k] + layers;
     }
     hi[D - 1] = n[D - 1]; // open at the top
-    lo[D - 1] = -layers;
     for_each_point(lo, hi, |idx| {
         let mut depth = [0i64; D];
         for k in 0..D {
-            if idx[k] < 0 {
-                depth[k] = -idx[k];
-            } else if idx[k] >= n[k] && k != D - 1 {
-                depth[k] = idx[k] - n[k] + 1;
+            if idx[k] < inner_lo[k] {
+                depth[k] = inner_lo[k] - idx[k];
+            } else if idx[k] >= inner_hi[k] && k != D - 1 {
+                depth[k] = idx[k] - inner_hi[k] + 1;
             }
         }
         let dmax = *depth.iter().max().unwrap();
@@ -205,7 +236,7 @@ pub fn build<const D: usize>(case: &Case) -> Built<D> {
         let mut normal = [0.0; D];
         for k in 0..D {
             if depth[k] > 0 {
-                normal[k] = if idx[k] < 0 { -1.0 } else { 1.0 };
+                normal[k] = if idx[k] < inner_lo[k] { -1.0 } else { 1.0 };
             }
         }
         let kind = if dmax == 1 { Kind::Wall } else { Kind::Dummy };
@@ -222,6 +253,61 @@ mod tests {
     use super::build;
     use crate::case::load_spec;
     use crate::particles::Kind;
+
+    /// A paddle at the tank's end that swings back past it (sinusoidal, stroke 0.08 m) gets the
+    /// floor under all of its sweep: a wall layer facing up from its farthest rear face to the
+    /// tank, no tank wall where it passes; a Goring piston, which only moves forward, leaves
+    /// the tank as it was.
+    #[test]
+    fn the_floor_runs_under_a_paddles_sweep() {
+        let l0 = 0.01;
+        let mk = |motion: &str| {
+            let sets = [
+                format!("l0={l0}"),
+                "tank.length=1.0".to_string(),
+                "water.0.max=[1.0,0.114]".to_string(),
+                "probes.gauge=[]".to_string(),
+                format!("solid.0.motion={motion}"),
+            ];
+            let case = load_spec("solitary-wave", &sets).expect("a case");
+            crate::case::validate(&case, "test").expect("valid");
+            build::<2>(&case).particles
+        };
+        let sine = mk("{law = \"sinusoidal\", stroke = 0.08, period = 1.0}");
+        let goring = mk("{law = \"goring\", height = 0.0343}");
+        // the floor's top layer (z = -l0/2) of the tank (body 0)
+        let floor = |p: &crate::particles::Particles<2>| -> Vec<(f64, Kind, [f64; 2])> {
+            (0..p.len())
+                .filter(|&i| p.body[i] == 0 && (p.pos[i][1] + 0.5 * l0).abs() < 1e-9)
+                .map(|i| (p.pos[i][0], p.kind[i], p.normal[i]))
+                .collect()
+        };
+        // behind the tank's end, under the sweep (the paddle's rear face goes back to -0.08 m)
+        for (x, kind, normal) in floor(&sine) {
+            if (-0.08..0.0).contains(&x) {
+                assert_eq!(
+                    (kind, normal),
+                    (Kind::Wall, [0.0, -1.0]),
+                    "floor at x = {x}"
+                );
+            }
+        }
+        let under = floor(&sine)
+            .iter()
+            .filter(|f| (-0.08..0.0).contains(&f.0))
+            .count();
+        assert_eq!(under, 8, "eight floor particles behind the tank's end");
+        // no tank particle above the floor within the sweep
+        assert!(
+            (0..sine.len()).all(|i| sine.body[i] != 0
+                || sine.pos[i][1] < 0.0
+                || !(-0.08..0.0).contains(&sine.pos[i][0])),
+            "no tank wall in the sweep"
+        );
+        // the Goring piston's tank: the floor stops 3 layers behind the end, as without a paddle
+        let behind = floor(&goring).iter().map(|f| f.0).fold(f64::MAX, f64::min);
+        assert!((behind - (-2.5 * l0)).abs() < 1e-9, "floor from {behind}");
+    }
 
     /// A block placed exactly has its faces at `min` and its size in whole layers, a wall layer
     /// on its faces with the normals into it; on the lattice its faces move to the nearest

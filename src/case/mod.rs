@@ -10,6 +10,7 @@ mod validate;
 
 #[cfg(test)]
 pub(crate) use builder::for_each_point;
+pub(crate) use builder::swept_ends;
 pub use builder::{Built, build};
 pub use key_line::key_line;
 pub use load::{apply_set, load_file, load_preset, load_spec, resolve};

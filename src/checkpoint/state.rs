@@ -54,6 +54,7 @@ fn kind_of(v: u8) -> Result<Kind, DecodeError> {
         0 => Ok(Kind::Fluid),
         1 => Ok(Kind::Wall),
         2 => Ok(Kind::Dummy),
+        3 => Ok(Kind::Spilled),
         _ => Err(DecodeError(format!("unknown particle kind {v}"))),
     }
 }

@@ -11,6 +11,9 @@ pub struct ParticleCounts {
     pub wall: usize,
     pub dummy: usize,
     pub total: usize,
+    /// Fluid particles that went over the tank's walls during the run (out of the flow since;
+    /// `kind` 3 in the snapshots). The counts above are the case as built.
+    pub spilled: usize,
 }
 
 #[derive(Debug, Clone, Serialize, Default)]

@@ -12,7 +12,9 @@
 //! the wall condition dP/dn = rho g.n + (rho/dt) U.n averaged with the Laplacian weights
 //! (U_j = V^k_j - V_s the velocity of a fluid neighbour relative to the wall, n the wall's unit
 //! normal into the body, less the approach min(U.n, (d_n - l0)/dt) that the neighbour's gap
-//! beyond one lattice spacing absorbs within the step; solid neighbours contribute the
+//! beyond one lattice spacing absorbs within the step; a free-surface neighbour moving away
+//! from a side wall (normal within 60 degrees of horizontal) counts 0, `surface_separation`:
+//! the wall lets it go; solid neighbours contribute the
 //! hydrostatic offset only; at an edge or corner particle of a fixed block, lying on more than
 //! one face, d_n is the length of the neighbour's offset outside the particle's faces, the sum
 //! over the faces f of max((r_s - r_j).n_f, 0) n_f, and n its direction). The fluid rows'
@@ -267,6 +269,7 @@ impl PressureSystem {
         let relax = method.pnd_relaxation;
         let n0 = ops.n0();
         let extrapolated = method.wall_pressure == WallPressure::Extrapolated;
+        let separate = method.surface_separation;
         let g_dt = dim::scale(&inp.gravity, dt);
         let l0 = ops.l0;
         self.rhs.clear();
@@ -306,6 +309,11 @@ impl PressureSystem {
                     // diagonal (on the 3D piston's edges the offset lowered the wave by 5 %)
                     let corner = is_fixed_block(inp.fixed_blocks, p.body[i])
                         && faces(&p.normal[i]).nth(1).is_some();
+                    // a side wall (its normal within 60 degrees of horizontal) lets a
+                    // separating surface particle go; a floor or a ceiling, along gravity,
+                    // still holds it (a dam-break front's tip would hop off the floor)
+                    let gn = dim::dot(&n_hat, &inp.gravity);
+                    let lets_go = separate && gn * gn < 0.25 * dim::dot(&inp.gravity, &inp.gravity);
                     let mut s = 0.0;
                     for q in nb.range(i) {
                         let j = nb.j[q] as usize;
@@ -339,7 +347,13 @@ impl PressureSystem {
                                 (dim::dot(&rel, &n_hat), dim::dot(&d, &n_hat))
                             };
                             let absorbed = u_n.clamp(0.0, (d_n - l0).max(0.0) / dt);
-                            term += (u_n - absorbed) * d_n;
+                            let push = u_n - absorbed;
+                            let push = if lets_go && p.surface[j] {
+                                push.max(0.0)
+                            } else {
+                                push
+                            };
+                            term += push * d_n;
                         }
                         s += coef * w * term;
                     }

@@ -25,7 +25,7 @@ pub fn detect<const D: usize>(
         .with_min_len(256)
         .for_each(|(i, (n, s))| {
             *n = ops.number_density(nb, i);
-            *s = kind[i] != Kind::Dummy && {
+            *s = matches!(kind[i], Kind::Fluid | Kind::Wall) && {
                 let candidate = *n < params.beta * n0;
                 let f = || dim::norm(&ops.surface_vector(nb, pos, i));
                 if params.confirm {
