@@ -352,7 +352,7 @@ pub struct MethodParams {
     pub dt_max: f64,
     pub wall_pressure: WallPressure,
     /// With the extrapolated wall pressure: a free-surface fluid particle moving away from a
-    /// side wall (a wall particle whose normal is within 60 degrees of horizontal) is let go,
+    /// side wall (a wall particle whose normal is within 30 degrees of horizontal) is let go,
     /// its impulse term in the wall condition counting approach only; the water below the
     /// surface, and any water on a floor or under a ceiling, is still held both ways. Off, the
     /// wall pulls a separating film back with rho U.n d_n / dt, a suction that grows as the

@@ -210,8 +210,12 @@ pub fn build<const D: usize>(case: &Case) -> Built<D> {
     let (x_lo, x_hi) = swept_ends(case);
     let mut inner_lo = [0i64; D];
     let mut inner_hi = n;
-    inner_lo[0] = (x_lo / l0).floor() as i64;
-    inner_hi[0] = (x_hi / l0).ceil() as i64;
+    if x_lo < 0.0 {
+        inner_lo[0] = (x_lo / l0).floor() as i64;
+    }
+    if x_hi > case.tank.length {
+        inner_hi[0] = (x_hi / l0).ceil() as i64;
+    }
     let mut lo = [-layers; D];
     let mut hi = [0i64; D];
     for k in 0..D {
@@ -307,6 +311,21 @@ mod tests {
         // the Goring piston's tank: the floor stops 3 layers behind the end, as without a paddle
         let behind = floor(&goring).iter().map(|f| f.0).fold(f64::MAX, f64::min);
         assert!((behind - (-2.5 * l0)).abs() < 1e-9, "floor from {behind}");
+        // without a sweep past its far end the tank keeps its length in whole layers, rounded
+        // (1.0037 m at 1 cm: 100 layers, the far wall's first layer centred at 1.005 m)
+        let sets = [
+            format!("l0={l0}"),
+            "tank.length=1.0037".to_string(),
+            "water.0.max=[1.0,0.114]".to_string(),
+            "probes.gauge=[]".to_string(),
+        ];
+        let case = load_spec("solitary-wave", &sets).expect("a case");
+        let p = build::<2>(&case).particles;
+        let far = (0..p.len())
+            .filter(|&i| p.body[i] == 0 && p.kind[i] == Kind::Wall && p.pos[i][1] > 0.0)
+            .map(|i| p.pos[i][0])
+            .fold(f64::MIN, f64::max);
+        assert!((far - 1.005).abs() < 1e-9, "far wall at {far}");
     }
 
     /// A block placed exactly has its faces at `min` and its size in whole layers, a wall layer

@@ -13,7 +13,7 @@
 //! (U_j = V^k_j - V_s the velocity of a fluid neighbour relative to the wall, n the wall's unit
 //! normal into the body, less the approach min(U.n, (d_n - l0)/dt) that the neighbour's gap
 //! beyond one lattice spacing absorbs within the step; a free-surface neighbour moving away
-//! from a side wall (normal within 60 degrees of horizontal) counts 0, `surface_separation`:
+//! from a side wall (normal within 30 degrees of horizontal) counts 0, `surface_separation`:
 //! the wall lets it go; solid neighbours contribute the
 //! hydrostatic offset only; at an edge or corner particle of a fixed block, lying on more than
 //! one face, d_n is the length of the neighbour's offset outside the particle's faces, the sum
@@ -309,7 +309,7 @@ impl PressureSystem {
                     // diagonal (on the 3D piston's edges the offset lowered the wave by 5 %)
                     let corner = is_fixed_block(inp.fixed_blocks, p.body[i])
                         && faces(&p.normal[i]).nth(1).is_some();
-                    // a side wall (its normal within 60 degrees of horizontal) lets a
+                    // a side wall (its normal within 30 degrees of horizontal) lets a
                     // separating surface particle go; a floor or a ceiling, along gravity,
                     // still holds it (a dam-break front's tip would hop off the floor)
                     let gn = dim::dot(&n_hat, &inp.gravity);
