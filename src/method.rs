@@ -115,14 +115,25 @@ impl Default for CollisionParams {
 pub struct ShiftingParams {
     pub enabled: bool,
     /// Dimensionless strength at rest: shift = -A l0^2 grad C each step, with
-    /// A = clamp(flow_coefficient |V_i| dt / l0, coefficient, max_coefficient). At 0.01 the
-    /// shift itself stirs the still tank of case 1 after ~4 s (the mid-depth pressure's
-    /// standard deviation over a second grows from 0.1 Pa to 40-67 Pa of 553, the largest
-    /// speed at 7 s 3.5e-3 m/s; at 0.001 it stays at 0.0 Pa, 2.2e-4 m/s. 0.001 is held back
-    /// by the 4 mm plate test: retried at stop 16, the forms agree (0.984 at the peak) but the
-    /// force before contact reaches 1.07 % of the peak, over the 1 % bound (README, "Scheme
-    /// comparison").
+    /// A = clamp(flow_coefficient |V_i| dt / l0, floor, max_coefficient); the floor is this
+    /// coefficient, or with `agitated_coefficient` above it
+    /// clamp(agitated_coefficient C / agitated_courant, coefficient, agitated_coefficient),
+    /// C = max_i |V_i| dt / l0 the flow's own Courant number in the step. At 0.01 (the
+    /// default) the shift itself stirs the still tank of case 1 (l0 = 5 mm, 10 s): single
+    /// snapshots after 1 s read 0.59-1.35 rho g and up to 0.02 m/s (the median of the fits
+    /// meets the 2 %); 0.001 keeps it still (0.994 rho g, 7e-4 m/s), but alone it broke the
+    /// violent dam break against an obstacle of `examples/` in 3 of 3 runs (0.01: 9 of 12
+    /// complete), and with `agitated_coefficient = 0.01` (10 of 12 complete, the still tank
+    /// as still) the 4 mm piston plate of `mps validate --quick` kept its top dry (stop 31;
+    /// README, "Scheme comparison").
     pub coefficient: f64,
+    /// The floor of A in an agitated flow, reached when the flow's Courant number is
+    /// `agitated_courant` or more; at or below `coefficient` (the default, 0) the floor is
+    /// `coefficient` always.
+    pub agitated_coefficient: f64,
+    /// The flow's Courant number max |V| dt / l0 at which the floor reaches
+    /// `agitated_coefficient` (linearly from 0).
+    pub agitated_courant: f64,
     /// Part of A that grows with the distance a particle travels in the step (Xu et al. 2009):
     /// a flowing region is kept ordered, a still one is left alone.
     pub flow_coefficient: f64,
@@ -162,6 +173,8 @@ impl Default for ShiftingParams {
         Self {
             enabled: true,
             coefficient: 0.01,
+            agitated_coefficient: 0.0,
+            agitated_courant: 0.1,
             flow_coefficient: 10.0,
             max_coefficient: 0.3,
             max_shift: 0.2,

@@ -5,7 +5,8 @@ use mps::case::Case;
 use mps::validate::{Level, Plots, Runner, ValidationCase, still_water::StillWater, validate};
 use std::path::{Path, PathBuf};
 
-/// The still-water validation case on a 20 mm lattice for 1.2 s.
+/// The still-water validation case on a 12.5 mm lattice for 2 s (9 layers: at 20 mm the
+/// interior fit spans two rows of particles, and a single fit is not a measure).
 struct TinyStill;
 
 impl ValidationCase for TinyStill {
@@ -14,8 +15,8 @@ impl ValidationCase for TinyStill {
     }
     fn case(&self, level: Level) -> Case {
         let mut c = StillWater { dim: 2 }.case(level);
-        c.l0 = 0.02;
-        c.end_time = 1.2;
+        c.l0 = 0.0125;
+        c.end_time = 2.0;
         c.probes.pressure.clear();
         c
     }
@@ -67,7 +68,7 @@ fn the_report_has_the_table_the_plots_and_the_verdict() {
     let cases: Vec<Box<dyn ValidationCase>> = vec![Box::new(TinyStill), Box::new(Broken)];
     let r = validate(&cases, Level::Quick, &out, 2, |_| {}).unwrap();
     let tiny = &r.cases[0];
-    assert_eq!(tiny.checks.len(), 5);
+    assert_eq!(tiny.checks.len(), 6);
     assert!(tiny.checks.iter().all(|c| c.pass), "{:#?}", tiny.checks);
     assert!(!r.cases[1].checks[0].pass, "the broken case fails");
     assert_eq!(r.failed(), 1);

@@ -417,10 +417,16 @@ pub fn validate(case: &Case, source: &str) -> Result<(), CaseError> {
             );
         }
     }
-    if !(m.shifting.coefficient >= 0.0 && m.shifting.max_shift >= 0.0) {
+    let sh = &m.shifting;
+    if !(sh.coefficient >= 0.0
+        && sh.max_shift >= 0.0
+        && sh.agitated_coefficient >= 0.0
+        && sh.agitated_courant >= 0.0)
+    {
         return fail(
             "method.shifting",
-            "expected coefficient and max_shift >= 0".into(),
+            "expected coefficient, agitated_coefficient, agitated_courant and max_shift >= 0"
+                .into(),
         );
     }
     if !(case.output.interval >= 0.0 && case.output.interval.is_finite()) {

@@ -1,5 +1,6 @@
 //! Particle shifting (Lind et al. 2012, free-surface aware; strength growing with the distance
-//! travelled in the step, Xu et al. 2009): dr_i = -A l0^2 grad C_i with
+//! travelled in the step, Xu et al. 2009; its floor growing with the flow's Courant number):
+//! dr_i = -A l0^2 grad C_i with
 //! grad C_i = (D/n0) sum_j r_ij / |r_ij|^2 W(r_ij); at the free surface and (by default,
 //! `tangential_band`) next to it only the tangential part is applied, so the surface does not
 //! diffuse outward. With
@@ -30,6 +31,7 @@ pub fn shift<const D: usize>(
     let max = params.max_shift * l0;
     buf.resize(p.len(), [0.0; D]);
     let band_includes_neighbours = params.tangential_band == TangentialBand::SurfaceAndNeighbours;
+    let floor = rest_floor(p, params, dt, l0);
     let pr: &Particles<D> = p;
     buf.par_iter_mut()
         .enumerate()
@@ -57,7 +59,7 @@ pub fn shift<const D: usize>(
             let travel = dim::norm(&pr.vel[i]) * dt / l0;
             let a = (params.flow_coefficient * travel)
                 .min(params.max_coefficient)
-                .max(params.coefficient);
+                .max(floor);
             let mut dr = dim::scale(&grad_c, -a * l0 * l0);
             if near_surface {
                 // remove the part along the outward normal (-grad C)
@@ -85,4 +87,76 @@ pub fn shift<const D: usize>(
         .par_iter_mut()
         .zip(buf.par_iter())
         .for_each(|(x, d)| dim::axpy(x, 1.0, d));
+}
+
+/// The floor of the shift's strength in this step: `coefficient` in a calm flow, growing with
+/// the flow's Courant number C = max |V| dt / l0 to `agitated_coefficient` at
+/// `agitated_courant` (a maximum over the fluid: the same in any order and thread count).
+pub fn rest_floor<const D: usize>(
+    p: &Particles<D>,
+    params: &ShiftingParams,
+    dt: f64,
+    l0: f64,
+) -> f64 {
+    if params.agitated_coefficient <= params.coefficient || params.agitated_courant <= 0.0 {
+        return params.coefficient;
+    }
+    let vmax = p
+        .vel
+        .par_iter()
+        .zip(p.kind.par_iter())
+        .filter(|(_, k)| **k == Kind::Fluid)
+        .map(|(v, _)| dim::norm(v))
+        .reduce(|| 0.0, f64::max);
+    let courant = vmax * dt / l0;
+    (params.agitated_coefficient * courant / params.agitated_courant)
+        .clamp(params.coefficient, params.agitated_coefficient)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two fluid particles, the faster at `speed`, and a wall particle moving fast (not fluid:
+    /// it does not count).
+    fn particles(speed: f64) -> Particles<2> {
+        let mut p = Particles::<2>::default();
+        p.push([0.0, 0.0], Kind::Fluid, -1, [0.0; 2]);
+        p.push([1.0, 0.0], Kind::Fluid, -1, [0.0; 2]);
+        p.push([2.0, 0.0], Kind::Wall, 0, [0.0, 1.0]);
+        p.vel[0] = [0.6 * speed, 0.8 * speed];
+        p.vel[1] = [0.1 * speed, 0.0];
+        p.vel[2] = [100.0, 0.0];
+        p
+    }
+
+    #[test]
+    fn the_floor_follows_the_flows_courant_number_only_when_asked() {
+        let (dt, l0) = (1e-3, 0.01);
+        // off by default: the floor is the coefficient whatever the flow
+        let off = ShiftingParams::default();
+        assert_eq!(rest_floor(&particles(5.0), &off, dt, l0), off.coefficient);
+        let on = ShiftingParams {
+            coefficient: 0.001,
+            agitated_coefficient: 0.01,
+            agitated_courant: 0.1,
+            ..Default::default()
+        };
+        // calm (Courant 1e-4): the calm floor
+        assert_eq!(rest_floor(&particles(1e-3), &on, dt, l0), 0.001);
+        // Courant 0.05 (the fastest fluid particle at 0.5 m/s): half way to the agitated floor
+        let half = rest_floor(&particles(0.5), &on, dt, l0);
+        assert!((half - 0.005).abs() < 1e-12, "{half}");
+        // beyond 0.1: the agitated floor
+        assert_eq!(rest_floor(&particles(5.0), &on, dt, l0), 0.01);
+        // an agitated floor below the calm one: the calm one (a case file of stops 15-30)
+        let below = ShiftingParams {
+            agitated_coefficient: 0.005,
+            ..Default::default()
+        };
+        assert_eq!(
+            rest_floor(&particles(5.0), &below, dt, l0),
+            below.coefficient
+        );
+    }
 }

@@ -1,8 +1,8 @@
 //! Case 1, still water (the measurements of `tests/physics/case1_still_water.rs`): the tank stays still
-//! (largest fluid speed at the end below 0.01 m/s), the pressure is hydrostatic (the median of
-//! least-squares fits p = a z + b over the interior fluid every 0.05 s over the last second:
-//! slope within 2 % of rho g, zero within one l0 of the top particles), no particle is lost or
-//! leaves the tank.
+//! (largest fluid speed at the end below 0.01 m/s), the pressure is hydrostatic (least-squares
+//! fits p = a z + b over the interior fluid every 0.05 s over the last second: their median's
+//! slope and every single fit's within 2 % of rho g, the median zero within one l0 of the top
+//! particles), no particle is lost or leaves the tank.
 
 use super::{Check, Level, Plots, Runner, ValidationCase, observe_any};
 use crate::case::{Case, presets};
@@ -184,6 +184,14 @@ impl ValidationCase for StillWater {
             return (vec![Check::missing(&name, "run", e)], vec![]);
         }
         let (slope, zero) = (median(&w.slopes), median(&w.zeros));
+        // the single fit farthest from rho g (a still tank is hydrostatic at every step, not
+        // only on the median)
+        let worst = w
+            .slopes
+            .iter()
+            .copied()
+            .max_by(|a, b| (a - 1.0).abs().total_cmp(&(b - 1.0).abs()))
+            .unwrap_or(f64::NAN);
         let checks = vec![
             Check::at_target(
                 &name,
@@ -198,6 +206,15 @@ impl ValidationCase for StillWater {
                 &name,
                 "hydrostatic slope (median of 20 fits over the last second)",
                 slope,
+                1.0,
+                "rho g",
+                0.02,
+                0.02,
+            ),
+            Check::relative(
+                &name,
+                "hydrostatic slope (the fit of the 20 farthest from rho g)",
+                worst,
                 1.0,
                 "rho g",
                 0.02,

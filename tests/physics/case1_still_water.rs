@@ -15,19 +15,23 @@ fn check_still<const D: usize>(mut sim: Simulation<D>, end: f64, size: Vec<f64>)
     let total0 = sim.particles.len();
     let l0 = sim.l0;
     // the hydrostatic fit every 0.05 s over the last second; the median is compared with
-    // theory (the pressure shows rare transient events: README, "Limits")
+    // theory: the rest shift's floor 0.01 stirs the tank's pressure after ~4 s (single fits
+    // 0.883-1.261 rho g; with the floor 0.001 every fit is 0.9924, but that floor is not the
+    // default: README, "Scheme comparison"); the largest speed over that second is printed
     run_to(&mut sim, end - 1.0, |_| {});
-    let (mut slopes, mut zeros) = (vec![], vec![]);
+    let (mut slopes, mut zeros, mut speeds) = (vec![], vec![], vec![]);
     for k in 1..=20 {
         run_to(&mut sim, end - 1.0 + 0.05 * k as f64, |_| {});
         let (a, b, top) = hydrostatic_fit(&sim, &size);
         slopes.push(-a / (sim.rho * 9.81));
         zeros.push(-b / a - top);
+        speeds.push(sim.max_speed());
     }
     let (slope, zero) = (median(&slopes), median(&zeros));
     let vmax = sim.max_speed();
     eprintln!(
-        "{D}D still water at {end} s: max speed {vmax:.3e} m/s; over the last second: median slope/rho g {slope:.4} (range {:.4}..{:.4}), median zero - top {:.3} l0",
+        "{D}D still water at {end} s: max speed {vmax:.3e} m/s ({:.3e} at most over the last second); over the last second: median slope/rho g {slope:.4} (range {:.4}..{:.4}), median zero - top {:.3} l0",
+        speeds.iter().copied().fold(0.0, f64::max),
         slopes.iter().copied().fold(f64::MAX, f64::min),
         slopes.iter().copied().fold(f64::MIN, f64::max),
         zero / l0
