@@ -118,18 +118,16 @@ pub struct ShiftingParams {
     /// A = clamp(flow_coefficient |V_i| dt / l0, floor, max_coefficient); the floor is this
     /// coefficient, or with `agitated_coefficient` above it
     /// clamp(agitated_coefficient C / agitated_courant, coefficient, agitated_coefficient),
-    /// C = max_i |V_i| dt / l0 the flow's own Courant number in the step. At 0.01 (the
-    /// default) the shift itself stirs the still tank of case 1 (l0 = 5 mm, 10 s): single
-    /// snapshots after 1 s read 0.59-1.35 rho g and up to 0.02 m/s (the median of the fits
-    /// meets the 2 %); 0.001 keeps it still (0.994 rho g, 7e-4 m/s), but alone it broke the
-    /// violent dam break against an obstacle of `examples/` in 3 of 3 runs (0.01: 9 of 12
-    /// complete), and with `agitated_coefficient = 0.01` (10 of 12 complete, the still tank
-    /// as still) the 4 mm piston plate of `mps validate --quick` kept its top dry (stop 31;
-    /// README, "Scheme comparison").
+    /// C = max_i |V_i| dt / l0 the flow's own Courant number in the step. The default (since
+    /// stop 32) ties the floor to the flow: 0.001 where the water is still, 0.01 from C = 0.1
+    /// on. A floor of 0.01 everywhere (stops 15-31) stirs the still tank of case 1 (l0 = 5 mm,
+    /// 10 s): single snapshots after 1 s read 0.59-1.35 rho g and up to 0.02 m/s (0.001:
+    /// 0.994 rho g, 7e-4 m/s); 0.001 everywhere leaves the violent dam break against an
+    /// obstacle of `examples/` with too little order (README, "Scheme comparison").
     pub coefficient: f64,
     /// The floor of A in an agitated flow, reached when the flow's Courant number is
-    /// `agitated_courant` or more; at or below `coefficient` (the default, 0) the floor is
-    /// `coefficient` always.
+    /// `agitated_courant` or more (default 0.01); at or below `coefficient` the floor is
+    /// `coefficient` always (0: the floor of stops 15-31 with `coefficient = 0.01`).
     pub agitated_coefficient: f64,
     /// The flow's Courant number max |V| dt / l0 at which the floor reaches
     /// `agitated_coefficient` (linearly from 0).
@@ -172,8 +170,8 @@ impl Default for ShiftingParams {
     fn default() -> Self {
         Self {
             enabled: true,
-            coefficient: 0.01,
-            agitated_coefficient: 0.0,
+            coefficient: 0.001,
+            agitated_coefficient: 0.01,
             agitated_courant: 0.1,
             flow_coefficient: 10.0,
             max_coefficient: 0.3,
@@ -351,6 +349,16 @@ pub struct MethodParams {
     /// keep their waterline suction, which the still tank's equilibrium needs (clamping it too
     /// raised the still tank's rms speed at 10 s from 5.7e-4 to 1.3e-3 m/s).
     pub clamp_wall_pressure: bool,
+    /// With the clamp, bound the pressure of the other solid particles (the tank's walls, a
+    /// wavemaker) below by the deepest suction their rows carry at rest, -rho |g| r_lap (a wall
+    /// particle's extrapolated pressure is its fluid neighbours' plus rho g over their height
+    /// difference, at most the Laplacian radius r_lap, and the water's own pressure is at least
+    /// zero). What is beyond it is the wall pulling on water that leaves it: in the violent
+    /// dam break of `examples/dam-break-obstacle-2d.toml` water rebounding from the floor in
+    /// the obstacle's lee gave the floor's rows -5.3e5 Pa, which sucked a fluid particle at
+    /// zero pressure through the floor at 47 m/s in one step (stop 32). The water cannot be in
+    /// tension (the clamp), and neither can a wall pull it.
+    pub bound_wall_suction: bool,
     pub collision: CollisionParams,
     pub shifting: ShiftingParams,
     /// Strength of the velocity filter per step (0 turns it off).
@@ -395,6 +403,7 @@ impl Default for MethodParams {
             compressibility: 0.0,
             clamp_negative_pressure: true,
             clamp_wall_pressure: true,
+            bound_wall_suction: true,
             collision: CollisionParams::default(),
             shifting: ShiftingParams::default(),
             velocity_filter: 0.05,
@@ -457,6 +466,7 @@ impl Scheme {
                     ..ShiftingParams::default()
                 },
                 wall_pressure: WallPressure::Solved,
+                bound_wall_suction: false,
                 velocity_filter: 0.0,
                 collision: CollisionParams {
                     wall_clearance: 0.0,
@@ -486,6 +496,7 @@ impl Scheme {
                     ..ShiftingParams::default()
                 },
                 wall_pressure: WallPressure::Solved,
+                bound_wall_suction: false,
                 velocity_filter: 0.0,
                 collision: CollisionParams {
                     wall_clearance: 0.0,

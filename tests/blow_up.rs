@@ -33,7 +33,9 @@ fn run(dir: &Path, sets: &[&str]) -> (Option<i32>, String, serde_json::Value) {
 
 #[test]
 fn a_violent_case_stops_with_a_diagnosis_and_keeps_its_last_good_files() {
-    // gravity 500 times too strong: the water is thrown through the tank within ~60 steps
+    // gravity 500 times too strong, and the walls free to pull on the water leaving them
+    // (with their suction bounded, the default since stop 32, the run survives): the water is
+    // thrown through the tank within ~200 steps
     let dir = folder("gravity");
     let (code, err, s) = run(
         &dir,
@@ -42,6 +44,7 @@ fn a_violent_case_stops_with_a_diagnosis_and_keeps_its_last_good_files() {
             "end_time=0.5",
             "fluid.gravity=5000",
             "method.courant=1.0",
+            "method.bound_wall_suction=false",
             "output.interval=0.002",
             "output.checkpoint_steps=10",
         ],

@@ -54,17 +54,36 @@ pub fn keep_clear<const D: usize>(
                     nearest = Some((j, r2));
                 }
             }
-            let Some((j, _)) = nearest else { return 0 };
-            let len = dim::norm(&pr.normal[j]);
-            if len == 0.0 {
+            let Some((j, r2)) = nearest else { return 0 };
+            let Some((mut j, mut out, mut gap)) = face_gap(pr, i, j) else {
                 return 0;
-            }
-            // out of the wall, into the fluid
-            let out = dim::scale(&pr.normal[j], -1.0 / len);
-            let gap = dim::dot(&dim::sub(&pr.pos[i], &pr.pos[j]), &out);
+            };
             // beyond the wall layer by more than a spacing is not a particle over the layer's
             // gap: left to the guard
-            if gap >= min || gap < -l0 {
+            if gap < -l0 {
+                return 0;
+            }
+            // where two faces meet (a block standing on the floor: its lowest row half a
+            // spacing above the floor's wall row), the nearest wall particle may belong to
+            // the face the particle slides along while it is already behind the other: the
+            // wall particles within a spacing whose face it is deeper behind decide (a
+            // particle a spacing or more from every wall particle is in front of all faces)
+            let reach = l0 * l0;
+            for q in nb.range(i).filter(|_| r2 < reach) {
+                let k = nb.j[q] as usize;
+                if k == j
+                    || pr.kind[k] != Kind::Wall
+                    || dim::norm2(&dim::sub(&pr.pos[i], &pr.pos[k])) >= reach
+                {
+                    continue;
+                }
+                if let Some((k, o, g)) = face_gap(pr, i, k)
+                    && g < gap - 1e-9 * l0
+                {
+                    (j, out, gap) = (k, o, g);
+                }
+            }
+            if gap >= min {
                 return 0;
             }
             *dxi = dim::scale(&out, min - gap);
@@ -90,6 +109,22 @@ pub fn keep_clear<const D: usize>(
             });
     }
     moved
+}
+
+/// The wall particle `j`'s outward face normal (out of the wall, into the fluid) and the
+/// distance of fluid particle `i` in front of its face along it (negative behind it); `None`
+/// for a wall particle without a normal.
+fn face_gap<const D: usize>(
+    p: &Particles<D>,
+    i: usize,
+    j: usize,
+) -> Option<(usize, Vector<D>, f64)> {
+    let len = dim::norm(&p.normal[j]);
+    if len == 0.0 {
+        return None;
+    }
+    let out = dim::scale(&p.normal[j], -1.0 / len);
+    Some((j, out, dim::dot(&dim::sub(&p.pos[i], &p.pos[j]), &out)))
 }
 
 #[cfg(test)]
@@ -161,5 +196,51 @@ mod tests {
             );
             assert_eq!((p.pos, p.vel), before);
         }
+    }
+
+    /// A block standing on the floor (l0 = 1): the floor's wall row at z = -l0/2 (normals
+    /// down, into it) and the block's lowest row at z = +l0/2 from x = 0 on (its left face's
+    /// normal +x, into it; the floor under it is not a face), and a fluid particle at `at`
+    /// moving with `vel`.
+    fn block_on_the_floor(at: [f64; 2], vel: [f64; 2]) -> (Particles<2>, NeighbourList) {
+        let mut p = Particles::<2>::default();
+        for k in -6..=6 {
+            let x = k as f64 + 0.5;
+            p.push([x, -0.5], Kind::Wall, 0, [0.0, -1.0]);
+            p.push([x, -1.5], Kind::Dummy, 0, [0.0, -1.0]);
+        }
+        for k in 0..4 {
+            let z = k as f64 + 0.5;
+            p.push([0.5, z], Kind::Wall, 1, [1.0, 0.0]);
+            p.push([1.5, z], Kind::Dummy, 1, [1.0, 0.0]);
+        }
+        p.push(at, Kind::Fluid, -1, [0.0; 2]);
+        let last = p.len() - 1;
+        p.vel[last] = vel;
+        let mut nb = NeighbourList::new(2.1);
+        nb.rebuild(&p.pos);
+        (p, nb)
+    }
+
+    #[test]
+    fn water_sliding_along_the_floor_does_not_slip_under_a_block_standing_on_it() {
+        // on the floor's clearance line (z = 0), half way into the block's face (x = 0) and as
+        // near to the floor's wall particle under the face as to the block's lowest one: the
+        // floor alone would leave it there, and it would slide in under the block
+        let (mut p, nb) = block_on_the_floor([0.1, 0.0], [2.0, 0.0]);
+        assert_eq!(
+            keep_clear(&nb, &mut p, 0.5, 0.2, 1.0, &mut vec![], &mut vec![]),
+            1
+        );
+        let i = p.len() - 1;
+        // put back half a spacing in front of the block's face, its approach reversed
+        assert!((p.pos[i][0] - 0.0).abs() < 1e-12, "{:?}", p.pos[i]);
+        assert!((p.vel[i][0] + 0.4).abs() < 1e-12, "{:?}", p.vel[i]);
+        // in front of the face and on the floor's line it is left alone
+        let (mut p, nb) = block_on_the_floor([-0.2, 0.0], [2.0, 0.0]);
+        assert_eq!(
+            keep_clear(&nb, &mut p, 0.5, 0.2, 1.0, &mut vec![], &mut vec![]),
+            0
+        );
     }
 }

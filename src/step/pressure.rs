@@ -49,6 +49,9 @@ pub struct PressureSystem {
     /// neighbours anyway, marks the unknowns with one among their Laplacian neighbours; the
     /// isolated-cluster search the rest of their groups.
     reached: Flags,
+    /// The least pressure of a solid particle outside the fixed blocks with
+    /// `bound_wall_suction` (-rho |g| r_lap, Pa; set by the assembly).
+    suction_floor: f64,
     pub solver: Solver,
 }
 
@@ -108,6 +111,7 @@ impl PressureSystem {
         method: &MethodParams,
         inp: PressureInputs<'_, D>,
     ) -> usize {
+        self.suction_floor = -inp.rho * dim::norm(&inp.gravity) * ops.lap.re;
         let mut isolated = 0;
         loop {
             self.number_unknowns(ops, nb, p, method.wall_pressure);
@@ -145,6 +149,11 @@ impl PressureSystem {
         )?;
         let clamp = method.clamp_negative_pressure;
         let clamp_solids = method.clamp_wall_pressure;
+        let floor = if clamp && method.bound_wall_suction {
+            self.suction_floor
+        } else {
+            f64::NEG_INFINITY
+        };
         let (unknown, x, kind, body) = (&self.unknown, &self.x, &p.kind, &p.body);
         p.pressure.par_iter_mut().enumerate().for_each(|(i, pr)| {
             let u = unknown[i];
@@ -155,8 +164,10 @@ impl PressureSystem {
                     || (clamp_solids && is_fixed_block(fixed_blocks, body[i])))
             {
                 x[u as usize].max(0.0)
-            } else {
+            } else if kind[i] == Kind::Fluid {
                 x[u as usize]
+            } else {
+                x[u as usize].max(floor)
             };
         });
         Ok(report)
@@ -493,5 +504,70 @@ mod tests {
         let under_face = [2.5, 0.5 - 1.46];
         assert_eq!(wall_rhs([2.5, 0.5], under_face, [0.0, 5.0], dt), 0.0);
         assert!(wall_rhs([2.5, 0.5], under_face, [0.0, 60.0], dt) > 0.0);
+    }
+
+    /// Pressures after the solve over a floor (a block of cells 0..10 x 0..3, body 1, not a
+    /// fixed block: as the tank's floor) under three rows of water leaving it upwards at
+    /// `rise` m/s (l0 = 1 m), its top row and end columns at the surface; returns the least solid pressure,
+    /// the least fluid pressure and the suction bound -rho |g| r_lap.
+    fn over_a_floor(rise: f64, bound: bool) -> (f64, f64, f64) {
+        let l0 = 1.0;
+        let mut p = Particles::<2>::default();
+        crate::particles::test_block(&mut p, [0, 0], [10, 3], l0);
+        for ix in 0..10 {
+            for iz in 3..6 {
+                p.push(
+                    [ix as f64 + 0.5, iz as f64 + 0.5],
+                    Kind::Fluid,
+                    -1,
+                    [0.0; 2],
+                );
+                let last = p.len() - 1;
+                p.vel[last] = [0.0, rise];
+                p.surface[last] = iz == 5 || ix == 0 || ix == 9;
+            }
+        }
+        let ops = Operators::<2>::new(KernelKind::Modified, l0, 2.1, 2.1);
+        let mut nb = NeighbourList::new(ops.search_radius());
+        nb.rebuild(&p.pos);
+        let mut sys = PressureSystem::default();
+        // without the number-density term: the short rows of water have no neighbours past
+        // their ends, which that term would read as expansion
+        let method = MethodParams {
+            bound_wall_suction: bound,
+            gamma: 0.0,
+            ..MethodParams::default()
+        };
+        let inp = PressureInputs {
+            rho: 1000.0,
+            dt: 0.01,
+            gravity: [0.0, -9.81],
+            fixed_blocks: &[false, false],
+        };
+        sys.assemble_system(&ops, &nb, &mut p, &method, inp);
+        sys.solve_system(&mut p, &method, inp.fixed_blocks)
+            .expect("the solve converges");
+        let least = |fluid: bool| {
+            (0..p.len())
+                .filter(|&i| (p.kind[i] == Kind::Fluid) == fluid)
+                .map(|i| p.pressure[i])
+                .fold(f64::MAX, f64::min)
+        };
+        (least(false), least(true), -1000.0 * 9.81 * 2.1)
+    }
+
+    #[test]
+    fn a_wall_does_not_pull_on_water_leaving_it_beyond_its_resting_suction() {
+        // water leaving the floor at 1 m/s: the wall condition's impulse would hold it back
+        // with a suction far beyond the hydrostatic one
+        let (solid, fluid, floor) = over_a_floor(1.0, false);
+        assert!(solid < 2.0 * floor, "unbounded: {solid} Pa");
+        let (solid, fluid_b, _) = over_a_floor(1.0, true);
+        assert_eq!(solid, floor, "bounded at -rho g r_lap");
+        assert!(fluid >= 0.0 && fluid_b >= 0.0, "the fluid keeps its clamp");
+        // water at rest: the bound does not bind (the rows' hydrostatic suction is within it)
+        assert_eq!(over_a_floor(0.0, true), over_a_floor(0.0, false));
+        let (solid, _, floor) = over_a_floor(0.0, true);
+        assert!(solid > floor, "{solid} Pa at rest");
     }
 }

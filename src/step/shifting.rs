@@ -131,17 +131,21 @@ mod tests {
     }
 
     #[test]
-    fn the_floor_follows_the_flows_courant_number_only_when_asked() {
+    fn the_floor_follows_the_flows_courant_number_unless_turned_off() {
         let (dt, l0) = (1e-3, 0.01);
-        // off by default: the floor is the coefficient whatever the flow
-        let off = ShiftingParams::default();
-        assert_eq!(rest_floor(&particles(5.0), &off, dt, l0), off.coefficient);
-        let on = ShiftingParams {
-            coefficient: 0.001,
-            agitated_coefficient: 0.01,
-            agitated_courant: 0.1,
+        // off (the floor of stops 15-31): the coefficient whatever the flow
+        let off = ShiftingParams {
+            coefficient: 0.01,
+            agitated_coefficient: 0.0,
             ..Default::default()
         };
+        assert_eq!(rest_floor(&particles(5.0), &off, dt, l0), 0.01);
+        // the default: 0.001 calm, 0.01 from a Courant number of 0.1 on
+        let on = ShiftingParams::default();
+        assert_eq!(
+            (on.coefficient, on.agitated_coefficient, on.agitated_courant),
+            (0.001, 0.01, 0.1)
+        );
         // calm (Courant 1e-4): the calm floor
         assert_eq!(rest_floor(&particles(1e-3), &on, dt, l0), 0.001);
         // Courant 0.05 (the fastest fluid particle at 0.5 m/s): half way to the agitated floor
@@ -151,6 +155,7 @@ mod tests {
         assert_eq!(rest_floor(&particles(5.0), &on, dt, l0), 0.01);
         // an agitated floor below the calm one: the calm one (a case file of stops 15-30)
         let below = ShiftingParams {
+            coefficient: 0.01,
             agitated_coefficient: 0.005,
             ..Default::default()
         };

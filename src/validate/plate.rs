@@ -8,7 +8,7 @@
 //! l0 = 4 mm).
 
 use super::{Check, Level, Plots, Runner, ValidationCase, observe_any};
-use crate::case::presets::{PLATE_PAPER_TIMES, solitary_plate};
+use crate::case::presets::{PLATE_PAPER_TIMES, solitary_plate, solitary_plate_near};
 use crate::case::{Block, Case};
 use crate::output::read_csv;
 use crate::particles::Kind;
@@ -17,15 +17,15 @@ use crate::run::Observer;
 use std::any::Any;
 use std::path::Path;
 
-/// Case 4 (2D) at `l0` in a tank shortened to 2.0 m, to 2.0 s (the paper's t3), the snapshot
-/// times within it: what the end wall reflects reaches the plate's trailing edge only after
-/// 2.4 s. The quick validation's case, with the piston (the 4 mm test,
-/// `tests/physics/case4_solitary_plate.rs`, runs the near variant since stop 19).
-fn short_case(l0: f64) -> Case {
-    let mut c = solitary_plate(2, l0);
-    let length = 2.0;
-    c.tank.length = length;
-    c.water[0].max[0] = length;
+/// Case 4 (2D) at `l0` started near the plate (`solitary-plate-2d-near`: the theory's wave
+/// placed where the Goring piston's crest is at 1.30 s, the tank 1.8 m long), to 2.0 s (the
+/// paper's t3), the snapshot times within it: the quick validation's case and the 4 mm test's
+/// (`tests/physics/case4_solitary_plate.rs`). With the piston at 4 mm the wave arrives 8 % low
+/// and whether it crosses onto the top face is decided by the last bits (one member in six
+/// keeps it dry, stops 17 and 31); the theory's wave crosses in every run. The piston's own wave
+/// is checked by the piston case (src/validate/solitary_wave.rs).
+fn near_case(l0: f64) -> Case {
+    let mut c = solitary_plate_near(2, l0);
     c.end_time = 2.0;
     c.output.snapshot_times.retain(|&t| t <= c.end_time);
     c
@@ -93,8 +93,8 @@ impl Observer for Watch {
     }
 }
 
-/// The validation case: l0 = 4 mm in a 2.0 m tank to 1.8 s (quick, as the test), or the
-/// preset at the paper's l0 = 2 mm (full).
+/// The validation case: the near variant at l0 = 4 mm to 2.0 s (quick, as the test), or the
+/// preset, with its piston, at the paper's l0 = 2 mm (full).
 pub struct Plate;
 
 impl ValidationCase for Plate {
@@ -104,7 +104,7 @@ impl ValidationCase for Plate {
 
     fn case(&self, level: Level) -> Case {
         match level {
-            Level::Quick => short_case(0.004),
+            Level::Quick => near_case(0.004),
             Level::Full => solitary_plate(2, 0.002),
         }
     }
@@ -112,7 +112,7 @@ impl ValidationCase for Plate {
     fn measure(&self, case: &Case, run_dir: &Path, run: &mut Runner<'_>) -> (Vec<Check>, Plots) {
         let name = self.name();
         let mut w = Watch {
-            plate: case.solid.get(1).map(|b| {
+            plate: case.solid.iter().find(|b| b.name == "plate").map(|b| {
                 let faces: Vec<_> = (0..b.min.len())
                     .map(|k| b.built_faces(k, case.l0))
                     .collect();

@@ -14,10 +14,10 @@ fn check_still<const D: usize>(mut sim: Simulation<D>, end: f64, size: Vec<f64>)
     let fluid0 = fluid_count(&sim);
     let total0 = sim.particles.len();
     let l0 = sim.l0;
-    // the hydrostatic fit every 0.05 s over the last second; the median is compared with
-    // theory: the rest shift's floor 0.01 stirs the tank's pressure after ~4 s (single fits
-    // 0.883-1.261 rho g; with the floor 0.001 every fit is 0.9924, but that floor is not the
-    // default: README, "Scheme comparison"); the largest speed over that second is printed
+    // the hydrostatic fit every 0.05 s over the last second: every fit, not only their median,
+    // within the 2 % since stop 32 (the rest shift's floor follows the flow's Courant number:
+    // 0.9924 rho g at each of them in 2D; with the floor 0.01 of stops 15-31 the shift stirred
+    // the tank after ~4 s, single fits 0.883-1.261), and the speed below the bound at each
     run_to(&mut sim, end - 1.0, |_| {});
     let (mut slopes, mut zeros, mut speeds) = (vec![], vec![], vec![]);
     for k in 1..=20 {
@@ -37,6 +37,12 @@ fn check_still<const D: usize>(mut sim: Simulation<D>, end: f64, size: Vec<f64>)
         zero / l0
     );
     assert!((slope - 1.0).abs() < 0.02, "slope {slope} of rho g");
+    for (k, (s, v)) in slopes.iter().zip(&speeds).enumerate() {
+        assert!(
+            (s - 1.0).abs() < 0.02 && *v < 0.01,
+            "fit {k} of the last second: slope {s} of rho g, max speed {v} m/s"
+        );
+    }
     assert!(
         zero.abs() < l0,
         "pressure zero {zero} m from the top particles"

@@ -13,6 +13,10 @@
 //! the reaction form within 15 % of the pressure integration at the (filtered) peak; particles
 //! conserved, none inside the plate.
 //!
+//! Measured (this test, stop 32, 2026-12-18, the default's rest-shift floor tied to the
+//! Courant number and the wall fixes): first contact 1.563 s, no force before it, Fz max
+//! 24.14 N/m at 1.680 s, the reaction form 0.998 of it; the water on the top from 1.683 s, Fz
+//! falls by 91 % of its peak within 0.1 s.
 //! Measured (this test, stop 27, 2026-12-17, the plate placed exactly at its 25.4 mm clearance
 //! above the water as built): first contact 1.563 s (0.012 s before t0), no force before it, Fz
 //! max 36.73 N/m at 1.680 s, the reaction form 0.990 of it; the water on the top from 1.704 s,

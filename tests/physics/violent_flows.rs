@@ -161,13 +161,16 @@ fn a_piston_paddle_makes_the_linear_theory_wave() {
 
 /// A dam break in a tank lower than the run-up on its far wall: the water that goes over the
 /// wall leaves the flow (`Kind::Spilled`, at rest where it crossed: above the wall's top,
-/// outside the tank), the run goes on, and the fluid left is all in the tank.
+/// outside the tank), the run goes on, and the fluid left is all in the tank. At l0 = 5 mm
+/// (stop 32): 10-18 of 1,120 particles go over in three perturbed runs (stop 31's build:
+/// 13-16). At 1 cm the run-up's tip was one or two particles (0-4 of 280 went over, in either
+/// build), too thin to test on.
 #[test]
 fn water_over_a_wall_leaves_the_flow() {
     crate::common::on_one_thread(|| {
         let case = tank_case(
             "overtopping",
-            0.01,
+            0.005,
             1.2,
             [0.5, 0.15],
             &[[0.0, 0.0, 0.2, 0.14]],
