@@ -54,8 +54,8 @@ pub fn keep_clear<const D: usize>(
                     nearest = Some((j, r2));
                 }
             }
-            let Some((j, r2)) = nearest else { return 0 };
-            let Some((mut j, mut out, mut gap)) = face_gap(pr, i, j) else {
+            let Some((mut j, r2)) = nearest else { return 0 };
+            let Some((mut out, mut gap)) = face_gap(pr, i, j) else {
                 return 0;
             };
             // beyond the wall layer by more than a spacing is not a particle over the layer's
@@ -69,18 +69,20 @@ pub fn keep_clear<const D: usize>(
             // wall particles within a spacing whose face it is deeper behind decide (a
             // particle a spacing or more from every wall particle is in front of all faces)
             let reach = l0 * l0;
-            for q in nb.range(i).filter(|_| r2 < reach) {
-                let k = nb.j[q] as usize;
-                if k == j
-                    || pr.kind[k] != Kind::Wall
-                    || dim::norm2(&dim::sub(&pr.pos[i], &pr.pos[k])) >= reach
-                {
-                    continue;
-                }
-                if let Some((k, o, g)) = face_gap(pr, i, k)
-                    && g < gap - 1e-9 * l0
-                {
-                    (j, out, gap) = (k, o, g);
+            if r2 < reach {
+                for q in nb.range(i) {
+                    let k = nb.j[q] as usize;
+                    if k == j
+                        || pr.kind[k] != Kind::Wall
+                        || dim::norm2(&dim::sub(&pr.pos[i], &pr.pos[k])) >= reach
+                    {
+                        continue;
+                    }
+                    if let Some((o, g)) = face_gap(pr, i, k)
+                        && g < gap - 1e-9 * l0
+                    {
+                        (j, out, gap) = (k, o, g);
+                    }
                 }
             }
             if gap >= min {
@@ -114,17 +116,13 @@ pub fn keep_clear<const D: usize>(
 /// The wall particle `j`'s outward face normal (out of the wall, into the fluid) and the
 /// distance of fluid particle `i` in front of its face along it (negative behind it); `None`
 /// for a wall particle without a normal.
-fn face_gap<const D: usize>(
-    p: &Particles<D>,
-    i: usize,
-    j: usize,
-) -> Option<(usize, Vector<D>, f64)> {
+fn face_gap<const D: usize>(p: &Particles<D>, i: usize, j: usize) -> Option<(Vector<D>, f64)> {
     let len = dim::norm(&p.normal[j]);
     if len == 0.0 {
         return None;
     }
     let out = dim::scale(&p.normal[j], -1.0 / len);
-    Some((j, out, dim::dot(&dim::sub(&p.pos[i], &p.pos[j]), &out)))
+    Some((out, dim::dot(&dim::sub(&p.pos[i], &p.pos[j]), &out)))
 }
 
 #[cfg(test)]

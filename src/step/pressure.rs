@@ -50,7 +50,7 @@ pub struct PressureSystem {
     /// isolated-cluster search the rest of their groups.
     reached: Flags,
     /// The least pressure of a solid particle outside the fixed blocks with
-    /// `bound_wall_suction` (-rho |g| r_lap, Pa; set by the assembly).
+    /// `bound_wall_suction` (-rho |g| r_lap, Pa, zero without gravity; set by the assembly).
     suction_floor: f64,
     pub solver: Solver,
 }
@@ -508,8 +508,8 @@ mod tests {
 
     /// Pressures after the solve over a floor (a block of cells 0..10 x 0..3, body 1, not a
     /// fixed block: as the tank's floor) under three rows of water leaving it upwards at
-    /// `rise` m/s (l0 = 1 m), its top row and end columns at the surface; returns the least solid pressure,
-    /// the least fluid pressure and the suction bound -rho |g| r_lap.
+    /// `rise` m/s (l0 = 1 m), its top row and end columns at the surface; returns the least
+    /// solid pressure, the least fluid pressure and the suction bound -rho |g| r_lap.
     fn over_a_floor(rise: f64, bound: bool) -> (f64, f64, f64) {
         let l0 = 1.0;
         let mut p = Particles::<2>::default();
