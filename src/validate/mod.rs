@@ -121,8 +121,15 @@ fn run_one(
     let (checks, case_desc) = match resolved(&vc.case(level), &name) {
         Err(e) => (vec![Check::missing(&name, "case", e)], String::new()),
         Ok(case) => {
+            // the case run, where it is not the validation case's name (the near variant of
+            // the plate at the quick level, the wave cases built on `solitary-wave`)
+            let built = if case.name == name {
+                String::new()
+            } else {
+                format!("the case `{}`, ", case.name)
+            };
             log(&format!(
-                "{name}: {}D, l0 = {} m, to {} s",
+                "{name}: {built}{}D, l0 = {} m, to {} s",
                 case.dim,
                 readable(case.l0),
                 readable(case.end_time)
@@ -162,7 +169,7 @@ fn run_one(
                 plots_written.push(rel);
             }
             let desc = format!(
-                "{}D, l0 = {} m, to {} s (run folder `runs/{name}`)",
+                "{built}{}D, l0 = {} m, to {} s (run folder `runs/{name}`)",
                 case.dim,
                 readable(case.l0),
                 readable(case.end_time)
