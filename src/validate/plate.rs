@@ -21,8 +21,9 @@ use std::path::Path;
 /// placed where the Goring piston's crest is at 1.30 s, the tank 1.8 m long), to 2.0 s (the
 /// paper's t3), the snapshot times within it: the quick validation's case and the 4 mm test's
 /// (`tests/physics/case4_solitary_plate.rs`). With the piston at 4 mm the wave arrives 8 % low
-/// and whether it crosses onto the top face is decided by the last bits (one member in six
-/// keeps it dry, stops 17 and 31); the theory's wave crosses in every run. The piston's own wave
+/// and whether it crosses onto the top face is decided by the last bits (one or two members in
+/// six kept it dry at stops 30-31, none of six at stop 32); the theory's wave crosses in every
+/// run. The piston's own wave
 /// is checked by the piston case (src/validate/solitary_wave.rs).
 fn near_case(l0: f64) -> Case {
     let mut c = solitary_plate_near(2, l0);
