@@ -72,6 +72,18 @@ impl<const D: usize> Particles<D> {
     pub fn count(&self, kind: Kind) -> usize {
         self.kind.iter().filter(|&&k| k == kind).count()
     }
+
+    /// Largest speed of the fluid particles (0 without fluid); a maximum, so the same for any
+    /// thread count.
+    pub fn max_fluid_speed(&self) -> f64 {
+        use rayon::prelude::*;
+        self.vel
+            .par_iter()
+            .zip(self.kind.par_iter())
+            .filter(|(_, k)| **k == Kind::Fluid)
+            .map(|(v, _)| crate::dim::norm(v))
+            .reduce(|| 0.0, f64::max)
+    }
 }
 
 /// Unit inward normals of the faces a solid particle lies on: one per nonzero component of its

@@ -210,11 +210,7 @@ impl<const D: usize> Simulation<D> {
 
     /// Largest fluid speed.
     pub fn max_speed(&self) -> f64 {
-        let p = &self.particles;
-        (0..p.len())
-            .filter(|&i| p.kind[i] == Kind::Fluid)
-            .map(|i| dim::norm(&p.vel[i]))
-            .fold(0.0, f64::max)
+        self.particles.max_fluid_speed()
     }
 
     /// The Courant-limited step for the current state.

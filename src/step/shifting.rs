@@ -101,14 +101,7 @@ pub fn rest_floor<const D: usize>(
     if params.agitated_coefficient <= params.coefficient || params.agitated_courant <= 0.0 {
         return params.coefficient;
     }
-    let vmax = p
-        .vel
-        .par_iter()
-        .zip(p.kind.par_iter())
-        .filter(|(_, k)| **k == Kind::Fluid)
-        .map(|(v, _)| dim::norm(v))
-        .reduce(|| 0.0, f64::max);
-    let courant = vmax * dt / l0;
+    let courant = p.max_fluid_speed() * dt / l0;
     (params.agitated_coefficient * courant / params.agitated_courant)
         .clamp(params.coefficient, params.agitated_coefficient)
 }
