@@ -381,6 +381,17 @@ pub struct MethodParams {
     /// falling-block case at 1.0 s. (Let go from the floor too, a dam-break front's tip hopped
     /// off it.)
     pub surface_separation: bool,
+    /// Depth of a free-surface fluid particle's centre below the water's surface, in l0, whose
+    /// pressure its Dirichlet condition takes instead of P = 0 (0: the paper's P = 0). A
+    /// particle stands for the volume l0^D around it, so the surface lies half a spacing beyond
+    /// the centres of the top layer; with P = 0 at those centres every pressure below is short
+    /// of the hydrostatic by rho g l0 / 2, a load of rho g l0 / 2 on each wetted face of a body
+    /// that the water does not close over (at l0 = 4 mm 20 Pa, 6 N/m on case 4's wetted plate),
+    /// a first-order error in l0. The surface particle's pressure is the last step's pressure
+    /// gradient extrapolated h l0 along the surface's normal (out of the water), bounded to
+    /// [0, rho |g| h l0]: the hydrostatic head at rest, nothing in free fall, and no more than
+    /// the hydrostatic head in an impact.
+    pub surface_head: f64,
     pub solver: SolverParams,
     /// Sort the fluid particles along the cells every this many steps (0: never). Changes
     /// only the order of sums, not the method.
@@ -413,6 +424,7 @@ impl Default for MethodParams {
             dt_max: 0.0,
             wall_pressure: WallPressure::Extrapolated,
             surface_separation: true,
+            surface_head: 0.5,
             solver: SolverParams::default(),
             reorder_interval: 20,
             reorder_order: ParticleOrder::Lattice,
@@ -467,6 +479,7 @@ impl Scheme {
                 },
                 wall_pressure: WallPressure::Solved,
                 bound_wall_suction: false,
+                surface_head: 0.0,
                 velocity_filter: 0.0,
                 collision: CollisionParams {
                     wall_clearance: 0.0,
@@ -497,6 +510,7 @@ impl Scheme {
                 },
                 wall_pressure: WallPressure::Solved,
                 bound_wall_suction: false,
+                surface_head: 0.0,
                 velocity_filter: 0.0,
                 collision: CollisionParams {
                     wall_clearance: 0.0,

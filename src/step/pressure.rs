@@ -22,11 +22,12 @@
 
 use crate::dim;
 use crate::linsolve::{Entry, SlicedMatrix, SolveReport, Solver, SolverError, SparseRows};
-use crate::method::{MethodParams, WallPressure};
+use crate::method::{GradientKind, GradientReference, MethodParams, WallPressure};
 use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
 use crate::particles::{Kind, Particles, faces};
 use crate::rows::RowBuilder;
+use crate::step::correct::pressure_gradient;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -52,6 +53,9 @@ pub struct PressureSystem {
     /// The least pressure of a solid particle outside the fixed blocks with
     /// `bound_wall_suction` (-rho |g| r_lap, Pa, zero without gravity; set by the assembly).
     suction_floor: f64,
+    /// By particle: the Dirichlet pressure of a free-surface fluid particle (`surface_head`),
+    /// zero for every other particle.
+    pub head: Vec<f64>,
     pub solver: Solver,
 }
 
@@ -155,10 +159,11 @@ impl PressureSystem {
             f64::NEG_INFINITY
         };
         let (unknown, x, kind, body) = (&self.unknown, &self.x, &p.kind, &p.body);
+        let head = &self.head;
         p.pressure.par_iter_mut().enumerate().for_each(|(i, pr)| {
             let u = unknown[i];
             *pr = if u == NONE {
-                0.0
+                head[i]
             } else if clamp
                 && (kind[i] == Kind::Fluid
                     || (clamp_solids && is_fixed_block(fixed_blocks, body[i])))
@@ -221,6 +226,13 @@ impl PressureSystem {
         method: &MethodParams,
         inp: PressureInputs<'_, D>,
     ) {
+        self.surface_heads(
+            ops,
+            nb,
+            p,
+            method.surface_head,
+            inp.rho * dim::norm(&inp.gravity),
+        );
         let coef = ops.lap_coefficient();
         let diag_extra = inp.rho * method.compressibility / (inp.dt * inp.dt);
         let (unknown, particle) = (&self.unknown, &self.particle);
@@ -283,6 +295,8 @@ impl PressureSystem {
         let separate = method.surface_separation;
         let g_dt = dim::scale(&inp.gravity, dt);
         let l0 = ops.l0;
+        let head = &self.head;
+        let with_heads = method.surface_head != 0.0;
         self.rhs.clear();
         self.rhs.resize(particle.len(), 0.0);
         self.rhs
@@ -374,6 +388,61 @@ impl PressureSystem {
                     let compress = (p.n[i] - n0) / n0;
                     *b = -(1.0 - gamma) * rho / dt * div
                         + relax * gamma * rho / (dt * dt) * compress;
+                }
+                // the known pressures of the surface neighbours (a_ij P_j moved to the right)
+                if with_heads && reached[u].load(Ordering::Relaxed) {
+                    for q in nb.range(i) {
+                        let j = nb.j[q] as usize;
+                        let w = ops.lap.w(nb.dist(q));
+                        if w > 0.0 && p.carrier[j] && unknown[j] == NONE {
+                            *b += coef * w * head[j];
+                        }
+                    }
+                }
+            });
+    }
+
+    /// The Dirichlet pressure of every free-surface fluid particle (`surface_head` h), zero for
+    /// the others: the pressure h l0 inside the water's surface, -h l0 G.F/|F| with G the
+    /// corrected gradient of the last step's pressure at the particle's new position and F the
+    /// surface vector (out of the water), bounded to [0, rho |g| h l0]. At rest that is the
+    /// hydrostatic head of the water above the particle's centre; in free fall G is zero and so
+    /// is the head; the bound keeps an impact's gradient from being extrapolated (without it a
+    /// block of water falling into a pool shot a surface particle out at 25 m/s).
+    fn surface_heads<const D: usize>(
+        &mut self,
+        ops: &Operators<D>,
+        nb: &NeighbourList,
+        p: &Particles<D>,
+        h: f64,
+        rho_g: f64,
+    ) {
+        self.head.clear();
+        self.head.resize(p.len(), 0.0);
+        if h == 0.0 {
+            return;
+        }
+        let depth = h * ops.l0;
+        let cap = rho_g * depth;
+        self.head
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(i, hd)| {
+                if p.kind[i] == Kind::Fluid && p.surface[i] {
+                    let f = ops.surface_vector(nb, &p.pos, i);
+                    let nf = dim::norm(&f);
+                    if nf > 0.0 {
+                        let g = pressure_gradient(
+                            ops,
+                            nb,
+                            p,
+                            GradientKind::Corrected,
+                            GradientReference::Own,
+                            i,
+                        );
+                        *hd = (-depth * dim::dot(&g, &f) / nf).clamp(0.0, cap);
+                    }
                 }
             });
     }
@@ -506,16 +575,21 @@ mod tests {
         assert!(wall_rhs([2.5, 0.5], under_face, [0.0, 60.0], dt) > 0.0);
     }
 
-    /// Pressures after the solve over a floor (a block of cells 0..10 x 0..3, body 1, not a
-    /// fixed block: as the tank's floor) under three rows of water leaving it upwards at
-    /// `rise` m/s (l0 = 1 m), its top row and end columns at the surface; returns the least
-    /// solid pressure, the least fluid pressure and the suction bound -rho |g| r_lap.
-    fn over_a_floor(rise: f64, bound: bool) -> (f64, f64, f64) {
+    /// Water on a floor (a block of cells 0..width x 0..3, body 1, not a fixed block: as the
+    /// tank's floor; l0 = 1 m, dt = 0.01 s), `rows` deep, every particle's V* = (0, `rise`) m/s,
+    /// its top row and end columns at the surface; its pressures after `solves` solves.
+    fn solved_water_on_a_floor(
+        width: i64,
+        rows: i64,
+        rise: f64,
+        method: &MethodParams,
+        solves: usize,
+    ) -> Particles<2> {
         let l0 = 1.0;
         let mut p = Particles::<2>::default();
-        crate::particles::test_block(&mut p, [0, 0], [10, 3], l0);
-        for ix in 0..10 {
-            for iz in 3..6 {
+        crate::particles::test_block(&mut p, [0, 0], [width, 3], l0);
+        for ix in 0..width {
+            for iz in 3..3 + rows {
                 p.push(
                     [ix as f64 + 0.5, iz as f64 + 0.5],
                     Kind::Fluid,
@@ -524,13 +598,33 @@ mod tests {
                 );
                 let last = p.len() - 1;
                 p.vel[last] = [0.0, rise];
-                p.surface[last] = iz == 5 || ix == 0 || ix == 9;
+                p.surface[last] = iz == 2 + rows || ix == 0 || ix == width - 1;
             }
         }
         let ops = Operators::<2>::new(KernelKind::Modified, l0, 2.1, 2.1);
         let mut nb = NeighbourList::new(ops.search_radius());
         nb.rebuild(&p.pos);
         let mut sys = PressureSystem::default();
+        let inp = PressureInputs {
+            rho: 1000.0,
+            dt: DT,
+            gravity: [0.0, -9.81],
+            fixed_blocks: &[false, false],
+        };
+        for _ in 0..solves {
+            sys.assemble_system(&ops, &nb, &mut p, method, inp);
+            sys.solve_system(&mut p, method, inp.fixed_blocks)
+                .expect("the solve converges");
+        }
+        p
+    }
+
+    const DT: f64 = 0.01;
+
+    /// Pressures after the solve over a floor 10 wide under three rows of water leaving it
+    /// upwards at `rise` m/s; returns the least solid pressure, the least fluid pressure and the
+    /// suction bound -rho |g| r_lap.
+    fn over_a_floor(rise: f64, bound: bool) -> (f64, f64, f64) {
         // without the number-density term: the short rows of water have no neighbours past
         // their ends, which that term would read as expansion
         let method = MethodParams {
@@ -538,15 +632,7 @@ mod tests {
             gamma: 0.0,
             ..MethodParams::default()
         };
-        let inp = PressureInputs {
-            rho: 1000.0,
-            dt: 0.01,
-            gravity: [0.0, -9.81],
-            fixed_blocks: &[false, false],
-        };
-        sys.assemble_system(&ops, &nb, &mut p, &method, inp);
-        sys.solve_system(&mut p, &method, inp.fixed_blocks)
-            .expect("the solve converges");
+        let p = solved_water_on_a_floor(10, 3, rise, &method, 1);
         let least = |fluid: bool| {
             (0..p.len())
                 .filter(|&i| (p.kind[i] == Kind::Fluid) == fluid)
@@ -554,6 +640,57 @@ mod tests {
                 .fold(f64::MAX, f64::min)
         };
         (least(false), least(true), -1000.0 * 9.81 * 2.1)
+    }
+
+    /// Pressures of water at rest on a floor 120 wide, eight rows deep (its volume's top at
+    /// z = 11), with `surface_head` h: the heights and pressures of the middle column, top down.
+    fn layer_at_rest(h: f64) -> Vec<(f64, f64)> {
+        // without the number-density term (the rows under the surface miss neighbours above);
+        // the head extrapolates the last solve's gradient: three solves reach its fixed point
+        let method = MethodParams {
+            surface_head: h,
+            gamma: 0.0,
+            ..MethodParams::default()
+        };
+        let p = solved_water_on_a_floor(120, 8, -9.81 * DT, &method, 3);
+        let mut column: Vec<(f64, f64)> = (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid && p.pos[i][0] == 60.5)
+            .map(|i| (p.pos[i][1], p.pressure[i]))
+            .collect();
+        column.sort_by(|a, b| b.0.total_cmp(&a.0));
+        column
+    }
+
+    #[test]
+    fn surface_particles_carry_the_head_of_the_half_spacing_above_them() {
+        let rho_g = 1000.0 * 9.81;
+        let (zero, head) = (layer_at_rest(0.0), layer_at_rest(0.5));
+        // the top particle's Dirichlet pressure: the half spacing of water above its centre
+        // (the gradient it extrapolates, the discrete one just under the surface, which the
+        // Laplacian's support cut by the surface steepens by about 5 %, is bounded by rho g)
+        assert_eq!(zero[0].1, 0.0);
+        let top = head[0].1;
+        assert!((top / (0.5 * rho_g) - 1.0).abs() < 1e-12, "{top} Pa");
+        // every pressure below is raised by it (the end columns, at the surface with
+        // horizontal surface vectors, hold nothing; 60 spacings away they do not reach)
+        for (a, b) in zero.iter().zip(&head) {
+            let raised = (b.1 - a.1) / top;
+            assert!((raised - 1.0).abs() < 0.01, "z = {}: raised {raised}", a.0);
+        }
+        // and the deepest particle reads the depth of its centre below the water's volume
+        // surface (z = 11) within a tenth of a spacing, not the depth below the top
+        // particles' centres (z = 10.5, half a spacing less), which P = 0 there gives
+        let depth = |col: &[(f64, f64)]| {
+            let (z, pr) = *col.last().expect("a column");
+            (pr / rho_g, 11.0 - z)
+        };
+        let (d, want) = depth(&head);
+        assert!(
+            (d - want).abs() < 0.1,
+            "{d} m of water over the deepest, {want} m"
+        );
+        let (d, want) = depth(&zero);
+        assert!((want - 0.5 - d).abs() < 0.1, "{d} m with P = 0, {want} m");
     }
 
     #[test]

@@ -47,6 +47,14 @@ fn check_still<const D: usize>(mut sim: Simulation<D>, end: f64, size: Vec<f64>)
         zero.abs() < l0,
         "pressure zero {zero} m from the top particles"
     );
+    // and at the water's surface, half a spacing above the top particles' centres, within a
+    // quarter spacing (`method.surface_head`; with P = 0 at the top particles it sat on them:
+    // -0.000 l0; now 0.425 l0 in 2D, 0.400 l0 in 3D, the fit's slope 0.992 rho g)
+    assert!(
+        (zero / l0 - 0.5).abs() < 0.25,
+        "pressure zero {} l0 above the top particles, not at the surface (0.5 l0)",
+        zero / l0
+    );
     assert_eq!(sim.particles.len(), total0);
     assert_eq!(fluid_count(&sim), fluid0);
     assert!(vmax < 0.01, "max speed {vmax} m/s");
