@@ -5,7 +5,9 @@
 //! sum_j a_ij (P_i - P_j) + (rho kappa / dt^2) P_i
 //!     = -(1 - gamma) (rho / dt) <div V*>_i + gamma (rho / dt^2) (n*_i - n0) / n0,
 //! a_ij = 2D / (n0 lambda) W_lap(r_ij) over the pressure carriers; surface neighbours hold
-//! P = 0 (Dirichlet). Which solid particles carry pressure depends on the wall treatment:
+//! a known pressure (Dirichlet; its a_ij P_j moved to the right-hand side): the pressure half a
+//! spacing inside the water's surface (`surface_head`, `PressureSystem::surface_heads`), or
+//! P = 0 as in the paper. Which solid particles carry pressure depends on the wall treatment:
 //! `solved` (the paper's): wall particles get the row above and dummies take no part;
 //! `extrapolated`: every solid particle within the Laplacian radius of fluid gets the row
 //! sum_j a_sj (P_s - P_j) = sum_j a_sj [rho g.(r_s - r_j) + (rho/dt) (U_j.n)((r_s - r_j).n)],
@@ -55,7 +57,7 @@ pub struct PressureSystem {
     suction_floor: f64,
     /// By particle: the Dirichlet pressure of a free-surface fluid particle (`surface_head`),
     /// zero for every other particle.
-    pub head: Vec<f64>,
+    head: Vec<f64>,
     pub solver: Solver,
 }
 
@@ -433,6 +435,8 @@ impl PressureSystem {
                     let f = ops.surface_vector(nb, &p.pos, i);
                     let nf = dim::norm(&f);
                     if nf > 0.0 {
+                        // the consistent form whatever the step's gradient: the extrapolation
+                        // needs the gradient itself, not a repulsive or conservative variant
                         let g = pressure_gradient(
                             ops,
                             nb,
