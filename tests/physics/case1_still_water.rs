@@ -16,7 +16,7 @@ fn check_still<const D: usize>(mut sim: Simulation<D>, end: f64, size: Vec<f64>)
     let l0 = sim.l0;
     // the hydrostatic fit every 0.05 s over the last second: every fit, not only their median,
     // within the 2 % since stop 32 (the rest shift's floor follows the flow's Courant number:
-    // 0.9924 rho g at each of them in 2D; with the floor 0.01 of stops 15-31 the shift stirred
+    // 0.9924 rho g at each of them in 2D, 0.9922-0.9923 since stop 33; with the floor 0.01 of stops 15-31 the shift stirred
     // the tank after ~4 s, single fits 0.883-1.261), and the speed below the bound at each
     run_to(&mut sim, end - 1.0, |_| {});
     let (mut slopes, mut zeros, mut speeds) = (vec![], vec![], vec![]);
@@ -49,7 +49,9 @@ fn check_still<const D: usize>(mut sim: Simulation<D>, end: f64, size: Vec<f64>)
     );
     // and at the water's surface, half a spacing above the top particles' centres, within a
     // quarter spacing (`method.surface_head`; with P = 0 at the top particles it sat on them:
-    // -0.000 l0; now 0.425 l0 in 2D, 0.400 l0 in 3D, the fit's slope 0.992 rho g)
+    // -0.000 l0; now 0.425 l0 in 2D, 0.400 l0 in 3D, the fit's slope 0.992 rho g). A quarter,
+    // because the fit's zero moves with its slope: 1 % of slope over the ten layers of the 3D
+    // box is 0.1 l0, and the slope may drift by 2 %
     assert!(
         (zero / l0 - 0.5).abs() < 0.25,
         "pressure zero {} l0 above the top particles, not at the surface (0.5 l0)",

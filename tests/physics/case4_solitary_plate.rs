@@ -13,6 +13,10 @@
 //! the reaction form within 15 % of the pressure integration at the (filtered) peak; particles
 //! conserved, none inside the plate.
 //!
+//! Measured (this test, stop 33, 2026-12-18, the surface particles' pressure at the water's
+//! surface, `method.surface_head`): first contact 1.566 s, |F| before it 0.051 N/m, Fz max
+//! 36.05 N/m at 1.680 s, the reaction form 0.987 of it; the water on the top from 1.677 s, Fz
+//! falls by 101 % of its peak within 0.1 s.
 //! Measured (this test, stop 32, 2026-12-18, the default's rest-shift floor tied to the
 //! Courant number and the wall fixes): first contact 1.563 s, no force before it, Fz max
 //! 24.14 N/m at 1.680 s, the reaction form 0.998 of it; the water on the top from 1.683 s, Fz
