@@ -11,6 +11,10 @@ use super::atomic;
 use std::io::Write;
 use std::path::Path;
 
+/// The resolution of the time column (s): times are written with six decimals, so a time read
+/// back may differ from the one computed by up to half of this.
+pub const TIME_RESOLUTION_S: f64 = 1e-6;
+
 /// Write a probe's whole series to `path` (atomically).
 pub fn write_csv(
     path: &Path,
@@ -24,6 +28,7 @@ pub fn write_csv(
         }
         writeln!(w, "time_s,{}", columns.join(","))?;
         for (t, values) in rows {
+            // six decimals: TIME_RESOLUTION_S
             write!(w, "{t:.6}")?;
             for v in values {
                 write!(w, ",{v:.9e}")?;

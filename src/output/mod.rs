@@ -9,7 +9,7 @@ pub mod summary;
 mod vtu;
 pub mod wet_map;
 
-pub use csv::{read_csv, write_csv};
+pub use csv::{TIME_RESOLUTION_S, read_csv, write_csv};
 pub use summary::{Failure, Summary, write_summary};
 pub use vtu::{SnapshotSeries, write_vtu};
 

@@ -35,9 +35,12 @@ fn near_case(l0: f64) -> Case {
 /// Largest |F| (the raw pressure integration, Fz or Fx, N/m) at the samples before the first
 /// contact, from the rows of the plate's force probe (columns fx, fz, ...). The raw series: the
 /// filtered one at a sample within half its window of the contact already averages the impact.
+/// The probe file's times are rounded to 1e-6 s (`output::TIME_RESOLUTION_S`), the event's is not: a sample
+/// counts as before the contact only if it is more than that earlier, so the contact's own
+/// sample read back from the file (1.576119 against 1.5761194) is not taken for one before it.
 pub fn force_before_contact(rows: &[(f64, Vec<f64>)], contact: f64) -> f64 {
     rows.iter()
-        .filter(|r| r.0 < contact)
+        .filter(|r| r.0 < contact - crate::output::TIME_RESOLUTION_S)
         .map(|r| r.1[0].abs().max(r.1[1].abs()))
         .fold(0.0, f64::max)
 }
@@ -224,5 +227,24 @@ impl ValidationCase for Plate {
         ));
         checks.push(Check::particles_conserved(&name, w.fluid.0, w.fluid.1));
         (checks, vec![])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_contact_sample_read_back_from_the_file_is_not_before_the_contact() {
+        // stop 34's 2 mm run: first contact 1.5761194029850745 s, its sample written 1.576119
+        let contact = 1.576_119_402_985_074_5;
+        let rows = vec![
+            (1.574_3, vec![0.0, 0.0]),
+            (1.576_119, vec![0.012_6, 0.217_6]),
+            (1.578_4, vec![0.1, 0.96]),
+        ];
+        assert_eq!(force_before_contact(&rows, contact), 0.0);
+        let wet = vec![(1.574_3, vec![0.0, 0.05]), (1.576_119, vec![0.0, 0.2])];
+        assert_eq!(force_before_contact(&wet, contact), 0.05);
     }
 }

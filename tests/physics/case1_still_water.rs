@@ -15,9 +15,12 @@ fn check_still<const D: usize>(mut sim: Simulation<D>, end: f64, size: Vec<f64>)
     let total0 = sim.particles.len();
     let l0 = sim.l0;
     // the hydrostatic fit every 0.05 s over the last second: every fit, not only their median,
-    // within the 2 % since stop 32 (the rest shift's floor follows the flow's Courant number:
-    // 0.9924 rho g at each of them in 2D, 0.9922-0.9923 since stop 33; with the floor 0.01 of stops 15-31 the shift stirred
-    // the tank after ~4 s, single fits 0.883-1.261), and the speed below the bound at each
+    // within 0.5 % since stop 34 (the issue asks 2 %). Each fit is taken at a step that lands
+    // on its time; until stop 33 the last one or two steps before it were cut short, and the
+    // number-density source's 1/dt^2 lifted the pressure there: 0.9922-0.9924 rho g at every
+    // fit, 1.0000 since the steps are made equal (2D and 3D). With the floor 0.01 of stops
+    // 15-31 the shift stirred the tank after ~4 s, single fits 0.883-1.261. And the speed
+    // below the bound at each
     run_to(&mut sim, end - 1.0, |_| {});
     let (mut slopes, mut zeros, mut speeds) = (vec![], vec![], vec![]);
     for k in 1..=20 {
@@ -36,10 +39,10 @@ fn check_still<const D: usize>(mut sim: Simulation<D>, end: f64, size: Vec<f64>)
         slopes.iter().copied().fold(f64::MIN, f64::max),
         zero / l0
     );
-    assert!((slope - 1.0).abs() < 0.02, "slope {slope} of rho g");
+    assert!((slope - 1.0).abs() < 0.005, "slope {slope} of rho g");
     for (k, (s, v)) in slopes.iter().zip(&speeds).enumerate() {
         assert!(
-            (s - 1.0).abs() < 0.02 && *v < 0.01,
+            (s - 1.0).abs() < 0.005 && *v < 0.01,
             "fit {k} of the last second: slope {s} of rho g, max speed {v} m/s"
         );
     }
@@ -48,12 +51,13 @@ fn check_still<const D: usize>(mut sim: Simulation<D>, end: f64, size: Vec<f64>)
         "pressure zero {zero} m from the top particles"
     );
     // and at the water's surface, half a spacing above the top particles' centres, within a
-    // quarter spacing (`method.surface_head`; with P = 0 at the top particles it sat on them:
-    // -0.000 l0; now 0.425 l0 in 2D, 0.400 l0 in 3D, the fit's slope 0.992 rho g). A quarter,
-    // because the fit's zero moves with its slope: 1 % of slope over the ten layers of the 3D
-    // box is 0.1 l0, and the slope may drift by 2 %
+    // tenth of a spacing (`method.surface_head`; with P = 0 at the top particles it sat on
+    // them: -0.000 l0; stop 33 0.425 l0 in 2D and 0.400 l0 in 3D with the fit's slope 0.992
+    // rho g; stop 34 0.485 and 0.471 l0 with 1.0000). A tenth, because the fit's zero moves
+    // with its slope: 1 % of slope over the ten layers of the 3D box is 0.1 l0, and the slope
+    // may drift by the 0.5 % above
     assert!(
-        (zero / l0 - 0.5).abs() < 0.25,
+        (zero / l0 - 0.5).abs() < 0.1,
         "pressure zero {} l0 above the top particles, not at the surface (0.5 l0)",
         zero / l0
     );

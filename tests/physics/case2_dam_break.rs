@@ -22,6 +22,17 @@ fn front_history<const D: usize>(
     (hist, fluid0, fluid_count(&sim))
 }
 
+/// The running maximum of a front history: the farthest the surge has reached by each time.
+fn farthest_reach(hist: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut reach = f64::MIN;
+    hist.iter()
+        .map(|&(t, z)| {
+            reach = reach.max(z);
+            (t, reach)
+        })
+        .collect()
+}
+
 /// The measurements of `mps validate` (src/validate/dam_break.rs).
 use mps::validate::dam_break::{front_errors as errors, interp};
 
@@ -73,6 +84,12 @@ fn dam_break_3d_conserves_particles_and_matches_2d() {
         assert_eq!(f0, f1, "particle count changed in 3D");
         let case2 = presets::dam_break(a, l0);
         let (h2, _, _) = front_history(simulation::<2>(&case2), a, 2.0);
+        // Compared is the surge's farthest reach so far. At a/12 the tip is one or two layers
+        // thick, and a tip particle lifted above the bottom layer drops out of the front: the
+        // 2D front of stop 34 fell back from Z = 1.88 to 1.74 between T = 1.32 and 1.47 and
+        // then caught up, where stop 33's ran on (2.07 at T = 1.5), the two differing only in
+        // the time steps' lengths (the landing on output times, 0.7 % shorter on average).
+        let (h3, h2) = (farthest_reach(&h3), farthest_reach(&h2));
         for t in [0.5, 1.0, 1.5, 2.0] {
             let (z3, z2) = (interp(&h3, t), interp(&h2, t));
             eprintln!("T = {t}: Z 3D {z3:.3}, 2D {z2:.3}");

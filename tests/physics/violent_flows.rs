@@ -44,7 +44,8 @@ fn energy(sim: &Simulation<2>) -> f64 {
 }
 
 /// A 0.2 m square of water falls 0.3 m into a pool 0.2 m deep (l0 = 1 cm). The splash runs up
-/// the side walls and falls back along them as a thin film. The energy the fall releases
+/// the side walls and falls back along them as a thin film (a few particles of its run-up may
+/// go over the 1 m walls: at most 0.5 % of the water). The energy the fall releases
 /// (m g 0.3 m) is dissipated, never created: the fluid's energy stays within 2 % of that
 /// release above its start, and no particle outruns twice the fall's free-fall speed.
 /// (Before the wall condition let a separating surface particle go, `method.surface_separation`,
@@ -76,7 +77,21 @@ fn a_falling_block_splashes_without_making_energy() {
             100.0 * gain / release,
             100.0 * end / release
         );
-        assert_eq!(sim.particles.count(Kind::Fluid), fluid, "fluid conserved");
+        // Nothing is lost through a wall: every particle is in the tank or went over the top of
+        // its 1 m walls with the splash's run-up (`Kind::Spilled`). Whether a few do is chance:
+        // stop 33's build spilled none, and 2 with its time steps shortened by 1e-6; stop 34's
+        // (steps landing evenly on the output times) 3, and none with them shortened by 1e-6.
+        let spilled = sim.particles.count(Kind::Spilled);
+        eprintln!("falling block: {spilled} particles over the walls");
+        assert_eq!(
+            sim.particles.count(Kind::Fluid) + spilled,
+            fluid,
+            "fluid conserved"
+        );
+        assert!(
+            spilled * 200 <= fluid,
+            "{spilled} of {fluid} over the walls"
+        );
         assert!(
             gain < 0.02 * release,
             "energy made: {gain:.3e} of {release:.3e}"
