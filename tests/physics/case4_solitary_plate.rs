@@ -13,6 +13,10 @@
 //! the reaction form within 15 % of the pressure integration at the (filtered) peak; particles
 //! conserved, none inside the plate.
 //!
+//! Measured (this test, stop 34, 2026-12-18, the steps landing evenly on the output times):
+//! first contact 1.563 s, |F| before it 0.033 N/m, Fz max 30.09 N/m at 1.641 s, the reaction
+//! form 0.983 of it; the water on the top from 1.708 s, Fz falls by 80 % of its peak within
+//! 0.1 s.
 //! Measured (this test, stop 33, 2026-12-18, the surface particles' pressure at the water's
 //! surface, `method.surface_head`): first contact 1.566 s, |F| before it 0.051 N/m, Fz max
 //! 36.05 N/m at 1.680 s, the reaction form 0.987 of it; the water on the top from 1.677 s, Fz
