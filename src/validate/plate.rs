@@ -35,9 +35,10 @@ fn near_case(l0: f64) -> Case {
 /// Largest |F| (the raw pressure integration, Fz or Fx, N/m) at the samples before the first
 /// contact, from the rows of the plate's force probe (columns fx, fz, ...). The raw series: the
 /// filtered one at a sample within half its window of the contact already averages the impact.
-/// The probe file's times are rounded to 1e-6 s (`output::TIME_RESOLUTION_S`), the event's is not: a sample
-/// counts as before the contact only if it is more than that earlier, so the contact's own
-/// sample read back from the file (1.576119 against 1.5761194) is not taken for one before it.
+/// The probe file's times are rounded to 1e-6 s (`output::TIME_RESOLUTION_S`), the event's is
+/// not: a sample counts as before the contact only if it is more than that earlier, so the
+/// contact's own sample read back from the file (1.576119 against 1.5761194) is not taken for
+/// one before it.
 pub fn force_before_contact(rows: &[(f64, Vec<f64>)], contact: f64) -> f64 {
     rows.iter()
         .filter(|r| r.0 < contact - crate::output::TIME_RESOLUTION_S)

@@ -30,12 +30,13 @@ fn tank_case(
 }
 
 /// Kinetic plus potential energy of the fluid per unit mass and width (m^4/s^2 in 2D: per
-/// particle l0^2 times 1/2 |V|^2 + g z).
+/// particle l0^2 times 1/2 |V|^2 + g z). Water that went over the walls counts too, at rest
+/// where it left (its potential energy stays in the sum: a spill does not hide energy made).
 fn energy(sim: &Simulation<2>) -> f64 {
     let p = &sim.particles;
     let g = -sim.gravity[1];
     (0..p.len())
-        .filter(|&i| p.kind[i] == Kind::Fluid)
+        .filter(|&i| matches!(p.kind[i], Kind::Fluid | Kind::Spilled))
         .map(|i| {
             let v = p.vel[i];
             sim.l0 * sim.l0 * (0.5 * (v[0] * v[0] + v[1] * v[1]) + g * p.pos[i][1])
