@@ -282,16 +282,33 @@ pub struct Grid<const D: usize> {
 impl<const D: usize> Grid<D> {
     /// Fit a grid to the finite positions; cells grow if there would be too many of them.
     pub fn fit(pos: &[Vector<D>], radius: f64) -> Self {
-        let mut lo = [f64::INFINITY; D];
-        let mut hi = [f64::NEG_INFINITY; D];
-        for p in pos {
-            for k in 0..D {
-                if p[k].is_finite() {
-                    lo[k] = lo[k].min(p[k]);
-                    hi[k] = hi[k].max(p[k]);
-                }
-            }
-        }
+        // the box of the finite coordinates, in parallel (a minimum and a maximum are the
+        // same in any order)
+        let (mut lo, mut hi) = pos
+            .par_iter()
+            .with_min_len(4096)
+            .fold(
+                || ([f64::INFINITY; D], [f64::NEG_INFINITY; D]),
+                |(mut lo, mut hi), p| {
+                    for k in 0..D {
+                        if p[k].is_finite() {
+                            lo[k] = lo[k].min(p[k]);
+                            hi[k] = hi[k].max(p[k]);
+                        }
+                    }
+                    (lo, hi)
+                },
+            )
+            .reduce(
+                || ([f64::INFINITY; D], [f64::NEG_INFINITY; D]),
+                |(mut lo, mut hi), (l, h)| {
+                    for k in 0..D {
+                        lo[k] = lo[k].min(l[k]);
+                        hi[k] = hi[k].max(h[k]);
+                    }
+                    (lo, hi)
+                },
+            );
         for k in 0..D {
             if lo[k] > hi[k] {
                 lo[k] = 0.0;

@@ -4,7 +4,7 @@
 //! order, so the result is the same for any number of threads. The preconditioner is a
 //! [`Preconditioner`]: Jacobi (the diagonal) or an algebraic-multigrid cycle.
 
-use super::reduce::BLOCK;
+use super::reduce::{BLOCK, block_dot, blocks_dot, total};
 use super::{RowProducts, SolveReport, SolverError, SparseRows};
 use crate::method::SolverParams;
 use rayon::prelude::*;
@@ -12,6 +12,18 @@ use rayon::prelude::*;
 /// z = M^-1 r for a symmetric positive definite M close to the matrix.
 pub trait Preconditioner {
     fn apply(&mut self, r: &[f64], z: &mut [f64]) -> Result<(), SolverError>;
+
+    /// [`Preconditioner::apply`], returning r.z as [`blocks_dot`] forms it (its per-block sums
+    /// in `partial`): a preconditioner whose last pass can sum it on the way overrides this.
+    fn apply_dot(
+        &mut self,
+        r: &[f64],
+        z: &mut [f64],
+        partial: &mut Vec<f64>,
+    ) -> Result<f64, SolverError> {
+        self.apply(r, z)?;
+        Ok(blocks_dot(r, z, partial))
+    }
 }
 
 /// The inverse of the matrix diagonal.
@@ -36,16 +48,39 @@ impl Jacobi {
     }
 }
 
+impl Jacobi {
+    /// z = D^-1 r over one block starting at row `lo`.
+    fn block(&self, r: &[f64], zc: &mut [f64], lo: usize) {
+        for (k, zk) in zc.iter_mut().enumerate() {
+            *zk = r[lo + k] * self.inv_diag[lo + k];
+        }
+    }
+}
+
 impl Preconditioner for Jacobi {
     fn apply(&mut self, r: &[f64], z: &mut [f64]) -> Result<(), SolverError> {
-        let inv = &self.inv_diag;
-        z.par_chunks_mut(BLOCK).enumerate().for_each(|(blk, zc)| {
-            let lo = blk * BLOCK;
-            for (k, zk) in zc.iter_mut().enumerate() {
-                *zk = r[lo + k] * inv[lo + k];
-            }
-        });
+        z.par_chunks_mut(BLOCK)
+            .enumerate()
+            .for_each(|(blk, zc)| self.block(r, zc, blk * BLOCK));
         Ok(())
+    }
+
+    fn apply_dot(
+        &mut self,
+        r: &[f64],
+        z: &mut [f64],
+        partial: &mut Vec<f64>,
+    ) -> Result<f64, SolverError> {
+        let this = &*self;
+        z.par_chunks_mut(BLOCK)
+            .enumerate()
+            .map(|(blk, zc)| {
+                let lo = blk * BLOCK;
+                this.block(r, zc, lo);
+                block_dot(&r[lo..lo + zc.len()], zc)
+            })
+            .collect_into_vec(partial);
+        Ok(total(partial))
     }
 }
 
@@ -57,20 +92,6 @@ pub struct CgWork {
     p: Vec<f64>,
     q: Vec<f64>,
     partial: Vec<f64>,
-}
-
-/// Sum of the per-block partial sums, in block order.
-fn total(partial: &[f64]) -> f64 {
-    partial.iter().sum()
-}
-
-/// Dot product: per-block sums in parallel, added in block order.
-fn blocks_dot(a: &[f64], b: &[f64], partial: &mut Vec<f64>) -> f64 {
-    a.par_chunks(BLOCK)
-        .zip(b.par_chunks(BLOCK))
-        .map(|(x, y)| x.iter().zip(y).map(|(u, v)| u * v).sum::<f64>())
-        .collect_into_vec(partial);
-    total(partial)
 }
 
 /// Solve the symmetric positive definite system `a x = b` with preconditioner `m`; `x` is
@@ -110,9 +131,8 @@ pub fn conjugate_gradient<A: RowProducts + ?Sized>(
             residual: r_norm / b_norm,
         });
     }
-    m.apply(&w.r, &mut w.z)?;
+    let mut rz = m.apply_dot(&w.r, &mut w.z, &mut w.partial)?;
     w.p.copy_from_slice(&w.z);
-    let mut rz = blocks_dot(&w.r, &w.z, &mut w.partial);
     for it in 1..=params.max_iterations {
         // q = A p, p.q
         {
@@ -162,8 +182,7 @@ pub fn conjugate_gradient<A: RowProducts + ?Sized>(
                 residual: r_norm / b_norm,
             });
         }
-        m.apply(&w.r, &mut w.z)?;
-        let rz_new = blocks_dot(&w.r, &w.z, &mut w.partial);
+        let rz_new = m.apply_dot(&w.r, &mut w.z, &mut w.partial)?;
         let beta = rz_new / rz;
         rz = rz_new;
         {

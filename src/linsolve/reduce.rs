@@ -22,6 +22,28 @@ pub fn det_sum(n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
     partial.iter().sum()
 }
 
+/// Sum of the per-block partial sums, in block order.
+pub fn total(partial: &[f64]) -> f64 {
+    partial.iter().sum()
+}
+
+/// Dot product of equal-length vectors: the sum of each [`BLOCK`] in parallel (its terms in
+/// order), into `partial`, then the block sums in order ([`total`]). A pass that computes the
+/// same per-block sums ([`block_dot`]) on its way gives the same bits.
+pub fn blocks_dot(a: &[f64], b: &[f64], partial: &mut Vec<f64>) -> f64 {
+    a.par_chunks(BLOCK)
+        .zip(b.par_chunks(BLOCK))
+        .map(|(x, y)| block_dot(x, y))
+        .collect_into_vec(partial);
+    total(partial)
+}
+
+/// One block's terms of [`blocks_dot`], summed in order.
+#[inline]
+pub fn block_dot(x: &[f64], y: &[f64]) -> f64 {
+    x.iter().zip(y).map(|(u, v)| u * v).sum::<f64>()
+}
+
 /// Dot product in a fixed order.
 pub fn det_dot(a: &[f64], b: &[f64]) -> f64 {
     det_sum(a.len(), |i| a[i] * b[i])

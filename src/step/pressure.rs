@@ -48,10 +48,12 @@ pub struct PressureSystem {
     pub x: Vec<f64>,
     rows: RowBuilder,
     queue: Vec<u32>,
-    /// By unknown: reached from a Dirichlet (surface) particle. The assembly, which visits the
-    /// neighbours anyway, marks the unknowns with one among their Laplacian neighbours; the
-    /// isolated-cluster search the rest of their groups.
-    reached: Flags,
+    /// By unknown: one of its Laplacian neighbours is a Dirichlet (surface) particle. Marked by
+    /// the assembly, which visits the neighbours anyway.
+    anchored: Flags,
+    /// By unknown: reached through the matrix from an anchored unknown (the isolated-cluster
+    /// search, run beside the right-hand side's pass).
+    reached: Vec<bool>,
     /// The least pressure of a solid particle outside the fixed blocks with
     /// `bound_wall_suction` (-rho |g| r_lap, Pa, zero without gravity; set by the assembly).
     suction_floor: f64,
@@ -119,10 +121,12 @@ impl PressureSystem {
     ) -> usize {
         self.suction_floor = -inp.rho * dim::norm(&inp.gravity) * ops.lap.re;
         let mut isolated = 0;
+        // with compressibility (validated >= 0) no group is singular: nothing to search for
+        let search = method.compressibility <= 0.0;
         loop {
             self.number_unknowns(ops, nb, p, method.wall_pressure);
-            self.assemble(ops, nb, p, method, inp);
-            if method.compressibility > 0.0 {
+            self.assemble(ops, nb, p, method, inp, search);
+            if !search {
                 break;
             }
             let found = self.isolate_unanchored(p);
@@ -219,6 +223,9 @@ impl PressureSystem {
         }
     }
 
+    /// Build the matrix and the right-hand side; with `search`, the isolated-cluster search
+    /// runs on one thread beside the right-hand side's parallel pass (it reads the matrix and
+    /// the anchors alone).
     #[allow(clippy::too_many_arguments)]
     fn assemble<const D: usize>(
         &mut self,
@@ -227,6 +234,7 @@ impl PressureSystem {
         p: &Particles<D>,
         method: &MethodParams,
         inp: PressureInputs<'_, D>,
+        search: bool,
     ) {
         self.surface_heads(
             ops,
@@ -238,11 +246,11 @@ impl PressureSystem {
         let coef = ops.lap_coefficient();
         let diag_extra = inp.rho * method.compressibility / (inp.dt * inp.dt);
         let (unknown, particle) = (&self.unknown, &self.particle);
-        self.reached.0.truncate(particle.len());
-        self.reached
+        self.anchored.0.truncate(particle.len());
+        self.anchored
             .0
             .resize_with(particle.len(), AtomicBool::default);
-        let reached = &self.reached.0;
+        let anchored = &self.anchored.0;
         self.matrix
             .build_rows(&mut self.rows, particle.len(), |_, u, cols, vals| {
                 let i = particle[u] as usize;
@@ -288,7 +296,7 @@ impl PressureSystem {
                     }
                 };
                 vals[slot] = stored_at_least(diag);
-                reached[u].store(anchor, Ordering::Relaxed);
+                anchored[u].store(anchor, Ordering::Relaxed);
             });
         let (rho, dt, gamma) = (inp.rho, inp.dt, method.gamma);
         let relax = method.pnd_relaxation;
@@ -301,107 +309,119 @@ impl PressureSystem {
         let with_heads = method.surface_head != 0.0;
         self.rhs.clear();
         self.rhs.resize(particle.len(), 0.0);
-        self.rhs
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(256)
-            .for_each(|(u, b)| {
-                let i = particle[u] as usize;
-                if p.kind[i] == Kind::Fluid {
-                    let div = if extrapolated {
-                        // the walls act through their rows
-                        ops.divergence_over(nb, &p.pos, &p.vel, i, |j| p.kind[j] == Kind::Fluid)
-                    } else {
-                        ops.divergence(nb, &p.pos, &p.vel, i)
-                    };
-                    let compress = (p.n[i] - n0) / n0;
-                    *b = -(1.0 - gamma) * rho / dt * div
-                        + relax * gamma * rho / (dt * dt) * compress;
-                } else if extrapolated {
-                    // wall condition averaged over the neighbours with the Laplacian weights:
-                    // the hydrostatic offset, plus the impulse that cancels the normal relative
-                    // velocity of a fluid neighbour
-                    let nrm = dim::norm(&p.normal[i]);
-                    let n_hat = if nrm > 0.0 {
-                        dim::scale(&p.normal[i], 1.0 / nrm)
-                    } else {
-                        [0.0; D]
-                    };
-                    // an edge or corner particle (more than one face) of a fixed block: along
-                    // the sum of its faces' normals the water it is struck by seems nearer than
-                    // it is (1.46 l0 under a plate's leading corner is 0.96 l0 along the
-                    // diagonal), so the gap is the neighbour's offset outside the particle's
-                    // faces and the approach is along that offset. The tank's corners (concave:
-                    // their water lies along the diagonal) and a wavemaker's edges keep the
-                    // diagonal (on the 3D piston's edges the offset lowered the wave by 5 %)
-                    let corner = is_fixed_block(inp.fixed_blocks, p.body[i])
-                        && faces(&p.normal[i]).nth(1).is_some();
-                    // a side wall (its normal within 30 degrees of horizontal) lets a
-                    // separating surface particle go; a floor or a ceiling, along gravity,
-                    // still holds it (a dam-break front's tip would hop off the floor)
-                    let gn = dim::dot(&n_hat, &inp.gravity);
-                    let lets_go = separate && gn * gn < 0.25 * dim::dot(&inp.gravity, &inp.gravity);
-                    let mut s = 0.0;
-                    for q in nb.range(i) {
-                        let j = nb.j[q] as usize;
-                        let w = ops.lap.w(nb.dist(q));
-                        if w == 0.0 || !p.carrier[j] {
-                            continue;
-                        }
-                        let d = dim::sub(&p.pos[i], &p.pos[j]);
-                        let mut term = dim::dot(&g_dt, &d);
-                        if p.kind[j] == Kind::Fluid {
-                            // V^k of the fluid neighbour (V* - g dt) relative to the wall,
-                            // less the approach its gap beyond the lattice spacing absorbs
-                            // within the step: water still rising towards a plate is not
-                            // stopped before it touches
-                            let rel = dim::sub(&dim::sub(&p.vel[j], &g_dt), &p.vel[i]);
-                            let (u_n, d_n) = if corner {
-                                let mut gap = [0.0; D];
-                                for n in faces(&p.normal[i]) {
-                                    let e = dim::dot(&d, &n);
-                                    if e > 0.0 {
-                                        dim::axpy(&mut gap, e, &n);
+        let (matrix, queue, reached) = (&self.matrix, &mut self.queue, &mut self.reached);
+        let mut right_hand_side = || {
+            self.rhs
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(256)
+                .for_each(|(u, b)| {
+                    let i = particle[u] as usize;
+                    if p.kind[i] == Kind::Fluid {
+                        let div = if extrapolated {
+                            // the walls act through their rows
+                            ops.divergence_over(nb, &p.pos, &p.vel, i, |j| p.kind[j] == Kind::Fluid)
+                        } else {
+                            ops.divergence(nb, &p.pos, &p.vel, i)
+                        };
+                        let compress = (p.n[i] - n0) / n0;
+                        *b = -(1.0 - gamma) * rho / dt * div
+                            + relax * gamma * rho / (dt * dt) * compress;
+                    } else if extrapolated {
+                        // wall condition averaged over the neighbours with the Laplacian weights:
+                        // the hydrostatic offset, plus the impulse that cancels the normal relative
+                        // velocity of a fluid neighbour
+                        let nrm = dim::norm(&p.normal[i]);
+                        let n_hat = if nrm > 0.0 {
+                            dim::scale(&p.normal[i], 1.0 / nrm)
+                        } else {
+                            [0.0; D]
+                        };
+                        // an edge or corner particle (more than one face) of a fixed block: along
+                        // the sum of its faces' normals the water it is struck by seems nearer than
+                        // it is (1.46 l0 under a plate's leading corner is 0.96 l0 along the
+                        // diagonal), so the gap is the neighbour's offset outside the particle's
+                        // faces and the approach is along that offset. The tank's corners (concave:
+                        // their water lies along the diagonal) and a wavemaker's edges keep the
+                        // diagonal (on the 3D piston's edges the offset lowered the wave by 5 %)
+                        let corner = is_fixed_block(inp.fixed_blocks, p.body[i])
+                            && faces(&p.normal[i]).nth(1).is_some();
+                        // a side wall (its normal within 30 degrees of horizontal) lets a
+                        // separating surface particle go; a floor or a ceiling, along gravity,
+                        // still holds it (a dam-break front's tip would hop off the floor)
+                        let gn = dim::dot(&n_hat, &inp.gravity);
+                        let lets_go =
+                            separate && gn * gn < 0.25 * dim::dot(&inp.gravity, &inp.gravity);
+                        let mut s = 0.0;
+                        for q in nb.range(i) {
+                            let j = nb.j[q] as usize;
+                            let w = ops.lap.w(nb.dist(q));
+                            if w == 0.0 || !p.carrier[j] {
+                                continue;
+                            }
+                            let d = dim::sub(&p.pos[i], &p.pos[j]);
+                            let mut term = dim::dot(&g_dt, &d);
+                            if p.kind[j] == Kind::Fluid {
+                                // V^k of the fluid neighbour (V* - g dt) relative to the wall,
+                                // less the approach its gap beyond the lattice spacing absorbs
+                                // within the step: water still rising towards a plate is not
+                                // stopped before it touches
+                                let rel = dim::sub(&dim::sub(&p.vel[j], &g_dt), &p.vel[i]);
+                                let (u_n, d_n) = if corner {
+                                    let mut gap = [0.0; D];
+                                    for n in faces(&p.normal[i]) {
+                                        let e = dim::dot(&d, &n);
+                                        if e > 0.0 {
+                                            dim::axpy(&mut gap, e, &n);
+                                        }
                                     }
-                                }
-                                let g = dim::norm(&gap);
-                                if g > 0.0 {
-                                    (dim::dot(&rel, &gap) / g, g)
+                                    let g = dim::norm(&gap);
+                                    if g > 0.0 {
+                                        (dim::dot(&rel, &gap) / g, g)
+                                    } else {
+                                        (0.0, 0.0)
+                                    }
                                 } else {
-                                    (0.0, 0.0)
-                                }
-                            } else {
-                                (dim::dot(&rel, &n_hat), dim::dot(&d, &n_hat))
-                            };
-                            let absorbed = u_n.clamp(0.0, (d_n - l0).max(0.0) / dt);
-                            let push = u_n - absorbed;
-                            let push = if lets_go && p.surface[j] {
-                                push.max(0.0)
-                            } else {
-                                push
-                            };
-                            term += push * d_n;
+                                    (dim::dot(&rel, &n_hat), dim::dot(&d, &n_hat))
+                                };
+                                let absorbed = u_n.clamp(0.0, (d_n - l0).max(0.0) / dt);
+                                let push = u_n - absorbed;
+                                let push = if lets_go && p.surface[j] {
+                                    push.max(0.0)
+                                } else {
+                                    push
+                                };
+                                term += push * d_n;
+                            }
+                            s += coef * w * term;
                         }
-                        s += coef * w * term;
+                        *b = rho / dt * s;
+                    } else {
+                        let div = ops.divergence(nb, &p.pos, &p.vel, i);
+                        let compress = (p.n[i] - n0) / n0;
+                        *b = -(1.0 - gamma) * rho / dt * div
+                            + relax * gamma * rho / (dt * dt) * compress;
                     }
-                    *b = rho / dt * s;
-                } else {
-                    let div = ops.divergence(nb, &p.pos, &p.vel, i);
-                    let compress = (p.n[i] - n0) / n0;
-                    *b = -(1.0 - gamma) * rho / dt * div
-                        + relax * gamma * rho / (dt * dt) * compress;
-                }
-                // the known pressures of the surface neighbours (a_ij P_j moved to the right)
-                if with_heads && reached[u].load(Ordering::Relaxed) {
-                    for q in nb.range(i) {
-                        let j = nb.j[q] as usize;
-                        let w = ops.lap.w(nb.dist(q));
-                        if w > 0.0 && p.carrier[j] && unknown[j] == NONE {
-                            *b += coef * w * head[j];
+                    // the known pressures of the surface neighbours (a_ij P_j moved to the right)
+                    if with_heads && anchored[u].load(Ordering::Relaxed) {
+                        for q in nb.range(i) {
+                            let j = nb.j[q] as usize;
+                            let w = ops.lap.w(nb.dist(q));
+                            if w > 0.0 && p.carrier[j] && unknown[j] == NONE {
+                                *b += coef * w * head[j];
+                            }
                         }
                     }
-                }
-            });
+                });
+        };
+        if search {
+            rayon::join(
+                || reach_from_anchors(matrix, anchored, queue, reached),
+                right_hand_side,
+            );
+        } else {
+            right_hand_side();
+        }
     }
 
     /// The Dirichlet pressure of every free-surface fluid particle (`surface_head` h), zero for
@@ -452,36 +472,41 @@ impl PressureSystem {
     }
 
     /// Mark as surface every unknown whose connected group touches no Dirichlet particle
-    /// (the matrix would be singular there). Returns how many were marked.
+    /// (the matrix would be singular there), as the search of the assembly found them.
+    /// Returns how many were marked.
     fn isolate_unanchored<const D: usize>(&mut self, p: &mut Particles<D>) -> usize {
-        let nu = self.particle.len();
-        // from the unknowns the assembly marked, in unknown order (one thread from here on)
-        let reached = &mut self.reached.0;
-        self.queue.clear();
-        self.queue
-            .extend((0..nu as u32).filter(|&u| *reached[u as usize].get_mut()));
-        let m = &self.matrix;
-        let mut head = 0;
-        while head < self.queue.len() {
-            let u = self.queue[head] as usize;
-            head += 1;
-            for (v, _) in m.row(u) {
-                let v = v as usize;
-                let seen = reached[v].get_mut();
-                if !*seen {
-                    *seen = true;
-                    self.queue.push(v as u32);
-                }
-            }
-        }
         let mut marked = 0;
-        for u in 0..nu {
-            if !*reached[u].get_mut() {
-                p.surface[self.particle[u] as usize] = true;
-                marked += 1;
-            }
+        for (u, _) in self.reached.iter().enumerate().filter(|(_, r)| !**r) {
+            p.surface[self.particle[u] as usize] = true;
+            marked += 1;
         }
         marked
+    }
+}
+
+/// Mark in `reached` every unknown of `m` connected through its entries to an `anchored` one:
+/// a breadth-first search from the anchored unknowns in unknown order (serial).
+fn reach_from_anchors(
+    m: &SlicedMatrix,
+    anchored: &[AtomicBool],
+    queue: &mut Vec<u32>,
+    reached: &mut Vec<bool>,
+) {
+    reached.clear();
+    reached.extend(anchored.iter().map(|a| a.load(Ordering::Relaxed)));
+    queue.clear();
+    queue.extend((0..reached.len() as u32).filter(|&u| reached[u as usize]));
+    let mut head = 0;
+    while head < queue.len() {
+        let u = queue[head] as usize;
+        head += 1;
+        for (v, _) in m.row(u) {
+            let seen = &mut reached[v as usize];
+            if !*seen {
+                *seen = true;
+                queue.push(v);
+            }
+        }
     }
 }
 

@@ -12,7 +12,7 @@
 //! M^-1 + (I - M^-T A) P B_c P^T (I - A M^-1). So CG stays valid however far the coarse levels
 //! have drifted from the current matrix; only its convergence slows.
 
-use super::cycle::{CoarseSolve, Level, add_prolongation, vcycle};
+use super::cycle::{CoarseSolve, Level, add_prolongation, cycle, restrict};
 use super::smoother::Chebyshev;
 use crate::linsolve::{RowProducts, SlicedMatrix, SparseRows};
 use crate::rows::RowBuilder;
@@ -37,6 +37,11 @@ pub struct CarriedFine {
     /// when `rows` is empty.
     p_now: SlicedMatrix,
     p_rows: RowBuilder,
+    /// By the hierarchy's unknown: the current unknown matched to it by identity (`NONE`:
+    /// none); with `extra`, what the restriction gathers from.
+    from: Vec<u32>,
+    /// (hierarchy's row, current unknown) of every new unknown given a row, in that order.
+    extra: Vec<(u32, u32)>,
 }
 
 impl CarriedFine {
@@ -82,12 +87,15 @@ impl CarriedFine {
                         }
                     }
                 });
+            plan_gather(map, rows, p.n(), &mut self.from, &mut self.extra);
         }
         self.res.clear();
         self.res.resize(a.n(), 0.0);
     }
 
-    /// `x = M b` for the current matrix `a`, `levels` the hierarchy.
+    /// `x = M b` for the current matrix `a`, `levels` the hierarchy. With `partial`, returns
+    /// b.x as [`blocks_dot`](crate::linsolve::reduce::blocks_dot) forms it (its per-block
+    /// sums in `partial`), summed by the last smoothing.
     pub fn vcycle(
         &mut self,
         a: &SlicedMatrix,
@@ -95,32 +103,142 @@ impl CarriedFine {
         x: &mut [f64],
         levels: &mut [Level],
         coarse: &mut CoarseSolve,
-    ) {
+        partial: Option<&mut Vec<f64>>,
+    ) -> Option<f64> {
         let Some((lv, rest)) = levels.split_first_mut() else {
             unreachable!("a carried hierarchy has a level above the coarsest");
         };
         self.smoother.smooth(a, b, x, true);
         a.residual(b, x, &mut self.res);
         let rows = &self.rows;
-        if rows.is_empty() {
-            lv.r.mul(&self.res, &mut lv.bc);
+        let smoothed = if rows.is_empty() {
+            restrict(&lv.r, &self.res, &mut lv.bc, &mut lv.xc, rest)
         } else {
-            // the transpose of the prolongation below (a row shared by several unknowns sums)
-            self.res_old.clear();
+            // the transpose of the prolongation below: a row shared by several unknowns sums
+            // them in unknown order
             self.res_old.resize(lv.p.n(), 0.0);
-            for (u, &o) in rows.iter().enumerate() {
-                if o != NONE {
-                    self.res_old[o as usize] += self.res[u];
-                }
-            }
-            lv.r.mul(&self.res_old, &mut lv.bc);
-        }
-        vcycle(&lv.ac, &lv.bc, &mut lv.xc, rest, coarse);
+            gather(&self.from, &self.extra, &self.res, &mut self.res_old);
+            restrict(&lv.r, &self.res_old, &mut lv.bc, &mut lv.xc, rest)
+        };
+        cycle(&lv.ac, &lv.bc, &mut lv.xc, rest, coarse, smoothed, None);
         if rows.is_empty() {
             add_prolongation(&lv.p, &lv.xc, x, &mut self.res);
         } else {
             add_prolongation(&self.p_now, &lv.xc, x, &mut self.res);
         }
-        self.smoother.smooth(a, b, x, false);
+        match partial {
+            Some(partial) => Some(self.smoother.smooth_dot(a, b, x, partial)),
+            None => {
+                self.smoother.smooth(a, b, x, false);
+                None
+            }
+        }
+    }
+}
+
+/// The plan of [`gather`] for the prolongator rows `rows` of the current unknowns, `map` their
+/// identity matches (injective; `NONE`: a new unknown) among the hierarchy's `n_old`:
+/// `from[o]` the unknown matched to row o (`NONE`: none), `extra` the (row, unknown) pairs of
+/// the new unknowns given a row, sorted.
+fn plan_gather(
+    map: &[u32],
+    rows: &[u32],
+    n_old: usize,
+    from: &mut Vec<u32>,
+    extra: &mut Vec<(u32, u32)>,
+) {
+    from.clear();
+    from.resize(n_old, NONE);
+    for (u, &o) in map.iter().enumerate() {
+        if o != NONE {
+            from[o as usize] = u as u32;
+        }
+    }
+    extra.clear();
+    extra.extend(
+        (0..map.len())
+            .filter(|&u| map[u] == NONE && rows[u] != NONE)
+            .map(|u| (rows[u], u as u32)),
+    );
+    extra.sort_unstable();
+}
+
+/// `out[o]` = the sum of `res[u]` over the current unknowns u whose prolongator row is o, in
+/// ascending u from zero (the transpose of the prolongation's row map, as a serial scatter in
+/// unknown order would add them), row by row in parallel.
+fn gather(from: &[u32], extra: &[(u32, u32)], res: &[f64], out: &mut [f64]) {
+    out.par_chunks_mut(CHUNK)
+        .enumerate()
+        .for_each(|(blk, out)| {
+            let lo = blk * CHUNK;
+            let mut e = extra.partition_point(|&(o, _)| (o as usize) < lo);
+            for (k, r) in out.iter_mut().enumerate() {
+                let o = (lo + k) as u32;
+                let mut own = from[o as usize];
+                let mut s = 0.0;
+                while e < extra.len() && extra[e].0 == o {
+                    let u = extra[e].1;
+                    if own != NONE && own < u {
+                        s += res[own as usize];
+                        own = NONE;
+                    }
+                    s += res[u as usize];
+                    e += 1;
+                }
+                if own != NONE {
+                    s += res[own as usize];
+                }
+                *r = s;
+            }
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The parallel gather adds what a serial scatter in unknown order adds, to the bit,
+        /// on one thread and two: rows matched by identity, rows shared by new unknowns,
+        /// rows of none.
+        #[test]
+        fn the_gather_adds_as_the_scatter_in_unknown_order(
+            n_old in 1usize..3000,
+            picks in proptest::collection::vec((0u32..4, 0u32..u32::MAX, -1e3f64..1e3), 1..3000),
+        ) {
+            // current unknown u: matched (kind 0, 1) to a distinct row, new (2) with a random
+            // row, or new without one (3)
+            let mut free: Vec<u32> = (0..n_old as u32).collect();
+            let (mut map, mut rows, mut res) = (Vec::new(), Vec::new(), Vec::new());
+            for &(kind, r, v) in &picks {
+                let (m, row) = match kind {
+                    0 | 1 if !free.is_empty() => {
+                        let o = free.swap_remove(r as usize % free.len());
+                        (o, o)
+                    }
+                    3 => (NONE, NONE),
+                    _ => (NONE, r % n_old as u32),
+                };
+                map.push(m);
+                rows.push(row);
+                res.push(v);
+            }
+            let mut want = vec![0.0; n_old];
+            for (u, &o) in rows.iter().enumerate() {
+                if o != NONE {
+                    want[o as usize] += res[u];
+                }
+            }
+            let (mut from, mut extra) = (Vec::new(), Vec::new());
+            plan_gather(&map, &rows, n_old, &mut from, &mut extra);
+            for threads in [1, 2] {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                let mut got = vec![f64::NAN; n_old];
+                pool.install(|| gather(&from, &extra, &res, &mut got));
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                prop_assert_eq!(bits(&got), bits(&want));
+            }
+        }
     }
 }

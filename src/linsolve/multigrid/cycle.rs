@@ -4,6 +4,7 @@
 
 use super::coarse::DenseCholesky;
 use super::smoother::Chebyshev;
+use crate::linsolve::reduce::blocks_dot;
 use crate::linsolve::{RowProducts, SlicedMatrix};
 use rayon::prelude::*;
 
@@ -61,20 +62,94 @@ pub fn vcycle(
     levels: &mut [Level],
     coarse: &mut CoarseSolve,
 ) {
+    cycle(a, b, x, levels, coarse, false, None);
+}
+
+/// [`vcycle`], returning b.x as [`blocks_dot`](crate::linsolve::reduce::blocks_dot) forms it (its per-block sums in `partial`).
+pub fn vcycle_dot(
+    a: &SlicedMatrix,
+    b: &[f64],
+    x: &mut [f64],
+    levels: &mut [Level],
+    coarse: &mut CoarseSolve,
+    partial: &mut Vec<f64>,
+) -> f64 {
+    match cycle(a, b, x, levels, coarse, false, Some(&mut *partial)) {
+        Some(dot) => dot,
+        None => blocks_dot(b, x, partial),
+    }
+}
+
+/// The V-cycle; `smoothed`: x already holds the smoothing from zero (made by the restriction
+/// that made b). With `partial`, the last smoothing also sums b.x (returned; `None` where
+/// the level is the coarsest).
+pub fn cycle(
+    a: &SlicedMatrix,
+    b: &[f64],
+    x: &mut [f64],
+    levels: &mut [Level],
+    coarse: &mut CoarseSolve,
+    smoothed: bool,
+    partial: Option<&mut Vec<f64>>,
+) -> Option<f64> {
     let Some((lv, rest)) = levels.split_first_mut() else {
         match coarse {
             CoarseSolve::Dense(c) => c.solve(b, x),
             CoarseSolve::Smooth(s) => s.smooth(a, b, x, true),
         }
-        return;
+        return None;
     };
-    lv.smoother.smooth(a, b, x, true);
+    if !smoothed {
+        lv.smoother.smooth(a, b, x, true);
+    }
     a.residual(b, x, &mut lv.res);
-    lv.r.mul(&lv.res, &mut lv.bc);
-    vcycle(&lv.ac, &lv.bc, &mut lv.xc, rest, coarse);
+    let next_smoothed = restrict(&lv.r, &lv.res, &mut lv.bc, &mut lv.xc, rest);
+    cycle(
+        &lv.ac,
+        &lv.bc,
+        &mut lv.xc,
+        rest,
+        coarse,
+        next_smoothed,
+        None,
+    );
     // the product in the residual's place (no longer needed)
     add_prolongation(&lv.p, &lv.xc, x, &mut lv.res);
-    lv.smoother.smooth(a, b, x, false);
+    match partial {
+        Some(partial) => Some(lv.smoother.smooth_dot(a, b, x, partial)),
+        None => {
+            lv.smoother.smooth(a, b, x, false);
+            None
+        }
+    }
+}
+
+/// `bc = R res`, the next level's right-hand side; where the next level (the first of `next`)
+/// smooths from zero pointwise, its smoothing `xc` too, in the same pass. Returns whether it
+/// made `xc`.
+pub fn restrict(
+    r: &SlicedMatrix,
+    res: &[f64],
+    bc: &mut [f64],
+    xc: &mut [f64],
+    next: &[Level],
+) -> bool {
+    let pre = next
+        .first()
+        .and_then(|n| n.smoother.pointwise_from_zero().map(|t| (&n.smoother, t)));
+    match pre {
+        None => r.mul(res, bc),
+        Some((sm, inv_theta)) => bc
+            .par_chunks_mut(CHUNK)
+            .zip(xc.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(blk, (bcc, xcc))| {
+                let lo = blk * CHUNK;
+                r.rows_dot(lo, res, bcc);
+                sm.smoothed_from_zero(lo, bcc, xcc, inv_theta);
+            }),
+    }
+    pre.is_some()
 }
 
 /// `x += P xc`, the product P xc written to `scratch` (as long as x) on the way.

@@ -26,7 +26,7 @@ use crate::method::SolverParams;
 use assemble::Pieces;
 use carried::CarriedFine;
 use coarse::DenseCholesky;
-use cycle::{CoarseSolve, Level, vcycle};
+use cycle::{CoarseSolve, Level, vcycle, vcycle_dot};
 use rayon::prelude::*;
 use smoother::Chebyshev;
 use std::time::Instant;
@@ -298,18 +298,44 @@ pub struct SaCycle<'a> {
     pub sa: &'a mut SmoothedAggregation,
 }
 
-impl Preconditioner for SaCycle<'_> {
-    fn apply(&mut self, r: &[f64], z: &mut [f64]) -> Result<(), SolverError> {
+impl SaCycle<'_> {
+    /// z = M r; with `partial`, r.z as [`blocks_dot`](super::reduce::blocks_dot) forms it,
+    /// summed by the cycle's last pass.
+    fn run(&mut self, r: &[f64], z: &mut [f64], partial: Option<&mut Vec<f64>>) -> Option<f64> {
         let sa = &mut *self.sa;
         let (levels, coarse) = (&mut sa.levels[..sa.used], &mut sa.coarse);
         let clock = Instant::now();
-        if sa.carry.is_carried() {
-            sa.fine.vcycle(self.a, r, z, levels, coarse);
+        let dot = if sa.carry.is_carried() {
+            sa.fine.vcycle(self.a, r, z, levels, coarse, partial)
         } else {
-            vcycle(self.a, r, z, levels, coarse);
-        }
+            match partial {
+                Some(partial) => Some(vcycle_dot(self.a, r, z, levels, coarse, partial)),
+                None => {
+                    vcycle(self.a, r, z, levels, coarse);
+                    None
+                }
+            }
+        };
         sa.timing.cycle_s += clock.elapsed().as_secs_f64();
+        dot
+    }
+}
+
+impl Preconditioner for SaCycle<'_> {
+    fn apply(&mut self, r: &[f64], z: &mut [f64]) -> Result<(), SolverError> {
+        self.run(r, z, None);
         Ok(())
+    }
+
+    fn apply_dot(
+        &mut self,
+        r: &[f64],
+        z: &mut [f64],
+        partial: &mut Vec<f64>,
+    ) -> Result<f64, SolverError> {
+        Ok(self
+            .run(r, z, Some(partial))
+            .expect("the cycle sums the dot it is given"))
     }
 }
 

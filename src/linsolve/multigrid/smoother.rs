@@ -4,6 +4,7 @@
 //! norm). The operator p(D^-1 A) D^-1 is symmetric positive definite, so the same smoothing
 //! before and after the coarse correction makes the V-cycle symmetric; every pass is per row.
 
+use crate::linsolve::reduce::{BLOCK, block_dot, total};
 use crate::linsolve::{RowProducts, SparseRows};
 use rayon::prelude::*;
 
@@ -44,18 +45,62 @@ impl Chebyshev {
         }
     }
 
+    /// The centre and half-width of the damped interval.
+    fn interval(&self) -> (f64, f64) {
+        let hi = self.lambda_max;
+        let lo = hi / RATIO;
+        (0.5 * (hi + lo), 0.5 * (hi - lo))
+    }
+
+    /// Where the smoothing from zero is one pointwise step, x = D^-1 b / theta (degree 1):
+    /// `Some(1 / theta)`, so that the pass that makes b can make x too
+    /// ([`Chebyshev::smoothed_from_zero`], the same bits as [`Chebyshev::smooth`] from zero).
+    pub fn pointwise_from_zero(&self) -> Option<f64> {
+        (self.degree == 1).then(|| 1.0 / self.interval().0)
+    }
+
+    /// The rows `lo..` of the pointwise smoothing from zero that `xc` holds, of the right-hand
+    /// side's rows `bc`, with `inv_theta` from [`Chebyshev::pointwise_from_zero`].
+    #[inline(always)]
+    pub fn smoothed_from_zero(&self, lo: usize, bc: &[f64], xc: &mut [f64], inv_theta: f64) {
+        for ((xk, &bi), &ii) in xc.iter_mut().zip(bc).zip(&self.inv_diag[lo..]) {
+            *xk = ii * bi * inv_theta;
+        }
+    }
+
     /// `x <- x + p(D^-1 A) D^-1 (b - A x)`; with `zero` the incoming x is taken as zero (and
     /// need not be initialised).
     pub fn smooth(&mut self, a: &impl RowProducts, b: &[f64], x: &mut [f64], zero: bool) {
-        let hi = self.lambda_max;
-        let lo = hi / RATIO;
-        let theta = 0.5 * (hi + lo);
-        let delta = 0.5 * (hi - lo);
+        self.smooth_with(a, b, x, zero, None);
+    }
+
+    /// [`Chebyshev::smooth`] from the incoming x, returning b.x (the new x) as
+    /// [`blocks_dot`](crate::linsolve::reduce::blocks_dot) forms it, its per-block sums in `partial`: the last pass sums it.
+    pub fn smooth_dot(
+        &mut self,
+        a: &impl RowProducts,
+        b: &[f64],
+        x: &mut [f64],
+        partial: &mut Vec<f64>,
+    ) -> f64 {
+        self.smooth_with(a, b, x, false, Some(&mut *partial));
+        total(partial)
+    }
+
+    fn smooth_with(
+        &mut self,
+        a: &impl RowProducts,
+        b: &[f64],
+        x: &mut [f64],
+        zero: bool,
+        partial: Option<&mut Vec<f64>>,
+    ) {
+        let (theta, delta) = self.interval();
         let sigma = theta / delta;
         let mut rho = 1.0 / sigma;
         let inv = &self.inv_diag;
         if self.degree == 1 {
-            self.step(a, b, x, zero, 1.0 / theta);
+            self.step(a, b, x, zero, 1.0 / theta, partial);
             return;
         }
         // res = D^-1 (b - A x), d = res / theta (times the reciprocal: no division a row)
@@ -103,28 +148,32 @@ impl Chebyshev {
             std::mem::swap(&mut self.d, &mut self.d2);
             set = false;
         }
-        x.par_chunks_mut(CHUNK)
-            .zip(self.d.par_chunks(CHUNK))
-            .for_each(|(xc, dc)| {
-                for (xk, &dk) in xc.iter_mut().zip(dc) {
-                    *xk = if set { dk } else { *xk + dk };
-                }
-            });
+        let d = &self.d;
+        last_pass(x, b, partial, |lo, xc| {
+            for (xk, &dk) in xc.iter_mut().zip(&d[lo..]) {
+                *xk = if set { dk } else { *xk + dk };
+            }
+        });
     }
 
     /// The smoothing of degree 1, one damped Jacobi step: `x <- x + D^-1 (b - A x) / theta`,
     /// `inv_theta` = 1 / theta (the general recurrence's first step and last update in one
     /// pass, the same bits).
-    fn step(&mut self, a: &impl RowProducts, b: &[f64], x: &mut [f64], zero: bool, inv_theta: f64) {
+    fn step(
+        &mut self,
+        a: &impl RowProducts,
+        b: &[f64],
+        x: &mut [f64],
+        zero: bool,
+        inv_theta: f64,
+        partial: Option<&mut Vec<f64>>,
+    ) {
         let inv = &self.inv_diag;
         if zero {
-            x.par_chunks_mut(CHUNK)
-                .zip(b.par_chunks(CHUNK).zip(inv.par_chunks(CHUNK)))
-                .for_each(|(xc, (bc, ic))| {
-                    for ((xk, &bi), &ii) in xc.iter_mut().zip(bc).zip(ic) {
-                        *xk = ii * bi * inv_theta;
-                    }
-                });
+            let this = &*self;
+            last_pass(x, b, partial, |lo, xc| {
+                this.smoothed_from_zero(lo, &b[lo..], xc, inv_theta)
+            });
             return;
         }
         // A x first (every task reads x beyond its rows), then the update
@@ -135,13 +184,39 @@ impl Chebyshev {
                 .enumerate()
                 .for_each(|(blk, rc)| a.rows_dot(blk * CHUNK, xr, rc));
         }
-        x.par_chunks_mut(CHUNK)
-            .zip(self.res.par_chunks(CHUNK))
-            .zip(b.par_chunks(CHUNK).zip(inv.par_chunks(CHUNK)))
-            .for_each(|((xc, rc), (bc, ic))| {
-                for (((xk, &ax), &bi), &ii) in xc.iter_mut().zip(rc).zip(bc).zip(ic) {
-                    *xk += ii * (bi - ax) * inv_theta;
-                }
-            });
+        let ax = &self.res;
+        last_pass(x, b, partial, |lo, xc| {
+            for (((xk, &ax), &bi), &ii) in
+                xc.iter_mut().zip(&ax[lo..]).zip(&b[lo..]).zip(&inv[lo..])
+            {
+                *xk += ii * (bi - ax) * inv_theta;
+            }
+        });
+    }
+}
+
+/// `rows(lo, xc)` updates the rows `lo..` of x that `xc` holds, for every chunk in parallel;
+/// with `partial`, also the per-block sums of b.x (the new x) as
+/// [`blocks_dot`](crate::linsolve::reduce::blocks_dot) forms them.
+fn last_pass(
+    x: &mut [f64],
+    b: &[f64],
+    partial: Option<&mut Vec<f64>>,
+    rows: impl Fn(usize, &mut [f64]) + Sync,
+) {
+    match partial {
+        None => x
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(blk, xc)| rows(blk * CHUNK, xc)),
+        Some(partial) => x
+            .par_chunks_mut(BLOCK)
+            .enumerate()
+            .map(|(blk, xc)| {
+                let lo = blk * BLOCK;
+                rows(lo, xc);
+                block_dot(&b[lo..lo + xc.len()], xc)
+            })
+            .collect_into_vec(partial),
     }
 }

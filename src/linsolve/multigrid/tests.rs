@@ -4,7 +4,9 @@
 //! and is rebuilt on schedule.
 
 use super::*;
-use crate::linsolve::{CgWork, CsrMatrix, Entry, cholesky_solve, conjugate_gradient, det_dot};
+use crate::linsolve::{
+    CgWork, CsrMatrix, Entry, RowProducts, cholesky_solve, conjugate_gradient, det_dot,
+};
 use crate::method::{SolverKind, SolverParams};
 
 /// The 5-point Laplacian on an m x m grid with Dirichlet boundaries (4 on the diagonal).
@@ -353,4 +355,91 @@ fn the_hierarchy_is_rebuilt_after_max_reuse_solves_or_when_iterations_grow() {
             .expect("CG converges");
     }
     assert_eq!(solver.sa.builds, 3);
+}
+
+/// z and r.z of `m.apply_dot`: the bits of `m.apply` and of the dot product after it.
+fn dot_on_the_way(m: &mut dyn Preconditioner, r: &[f64]) {
+    let (mut z1, mut z2) = (vec![0.0; r.len()], vec![0.0; r.len()]);
+    m.apply(r, &mut z1).unwrap();
+    let mut partial = Vec::new();
+    let dot = m.apply_dot(r, &mut z2, &mut partial).unwrap();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&z1), bits(&z2));
+    let want = crate::linsolve::reduce::blocks_dot(r, &z1, &mut Vec::new());
+    assert_eq!(dot.to_bits(), want.to_bits());
+}
+
+#[test]
+fn the_cycles_last_pass_sums_r_dot_z_as_the_dot_product_does() {
+    let m = 80;
+    let a = poisson(m);
+    let sliced = SlicedMatrix::from(&a);
+    let r = noise(a.n, 11);
+    // a hierarchy of its own, with the smoother of degree 1 (the default) and of degree 3
+    for degree in [1, 3] {
+        let s = SaSettings {
+            degree,
+            ..SaSettings::default()
+        };
+        let mut sa = SmoothedAggregation::default();
+        sa.build(&a, &s).expect("a hierarchy");
+        assert!(sa.used >= 2, "levels {:?}", sa.sizes);
+        dot_on_the_way(
+            &mut SaCycle {
+                a: &sliced,
+                sa: &mut sa,
+            },
+            &r,
+        );
+    }
+    // a carried hierarchy with new unknowns (its restriction gathers)
+    let ids: Vec<u32> = (0..a.n as u32).collect();
+    let (a2, ids2) = later_system(&a, |i| i / m >= m - 2, |i| i % m == 40);
+    let p = SolverParams {
+        sa_max_reuse: 10,
+        sa_rebuild_growth: 100.0,
+        ..params()
+    };
+    let mut solver = crate::linsolve::Solver::default();
+    let mut x = vec![0.0; a.n];
+    solver
+        .solve(&p, &sliced, &noise(a.n, 5), &mut x, &ids)
+        .expect("CG converges");
+    let sliced2 = SlicedMatrix::from(&a2);
+    let mut x2 = vec![0.0; a2.n];
+    solver
+        .solve(&p, &sliced2, &noise(a2.n, 6), &mut x2, &ids2)
+        .expect("CG converges");
+    assert_eq!(solver.sa.builds, 1, "the hierarchy was carried");
+    dot_on_the_way(
+        &mut SaCycle {
+            a: &sliced2,
+            sa: &mut solver.sa,
+        },
+        &noise(a2.n, 12),
+    );
+    // Jacobi
+    let mut jacobi = crate::linsolve::Jacobi::default();
+    jacobi.setup(&sliced).unwrap();
+    dot_on_the_way(&mut jacobi, &r);
+}
+
+#[test]
+fn the_restriction_makes_the_next_levels_smoothing_from_zero_on_its_way() {
+    let a = poisson(80);
+    let mut sa = SmoothedAggregation::default();
+    sa.build(&a, &SaSettings::default()).expect("a hierarchy");
+    let (first, rest) = sa.levels[..sa.used].split_at_mut(1);
+    let lv = &mut first[0];
+    let res = noise(a.n, 13);
+    assert!(super::cycle::restrict(
+        &lv.r, &res, &mut lv.bc, &mut lv.xc, rest
+    ));
+    let mut bc = vec![0.0; lv.bc.len()];
+    lv.r.mul(&res, &mut bc);
+    let mut xc = vec![0.0; bc.len()];
+    rest[0].smoother.smooth(&lv.ac, &bc, &mut xc, true);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&lv.bc), bits(&bc));
+    assert_eq!(bits(&lv.xc), bits(&xc));
 }
