@@ -30,7 +30,8 @@ pub struct NeighbourList {
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
-    fill: Vec<u32>,
+    /// The counting sort's counts (parts x cells).
+    counts: Vec<u32>,
     /// `sorted_pos[k]` = the position of particle `sorted[k]`, a flat `[f64; D]` per entry.
     sorted_pos: Vec<f64>,
     /// Per cell: whether it holds a source particle of [`NeighbourList::rebuild_near`].
@@ -112,32 +113,25 @@ impl NeighbourList {
                     grid.cell(p) as u32
                 }
             });
-        self.cell_start.clear();
-        self.cell_start.resize(grid.total + 2, 0);
-        for &c in &self.cell_of {
-            self.cell_start[c as usize + 1] += 1;
-        }
-        for c in 0..=grid.total {
-            self.cell_start[c + 1] += self.cell_start[c];
-        }
+        sort_by_cell(
+            &self.cell_of,
+            grid.total + 1,
+            &mut self.cell_start,
+            &mut self.sorted,
+            &mut self.counts,
+        );
         // the cells holding a source particle
         self.cell_has_source.clear();
         if let Some((_, source)) = &prune {
-            self.cell_has_source.resize(grid.total + 1, false);
-            for (i, &c) in self.cell_of.iter().enumerate() {
-                if source(i) {
-                    self.cell_has_source[c as usize] = true;
-                }
-            }
-        }
-        self.sorted.clear();
-        self.sorted.resize(n, 0);
-        self.fill.clear();
-        self.fill.extend_from_slice(&self.cell_start[..=grid.total]);
-        for (i, &c) in self.cell_of.iter().enumerate() {
-            let slot = &mut self.fill[c as usize];
-            self.sorted[*slot as usize] = i as u32;
-            *slot += 1;
+            let (cell_start, sorted) = (&self.cell_start, &self.sorted);
+            (0..grid.total + 1)
+                .into_par_iter()
+                .with_min_len(1024)
+                .map(|c| {
+                    let run = cell_start[c] as usize..cell_start[c + 1] as usize;
+                    sorted[run].iter().any(|&i| source(i as usize))
+                })
+                .collect_into_vec(&mut self.cell_has_source);
         }
         // the positions in cell order: each run of cells below is one contiguous slice
         let sorted = &self.sorted;
@@ -215,6 +209,70 @@ impl NeighbourList {
         });
     }
 }
+
+/// Stable counting sort of the particles by their bucket `bucket_of[i]` (< `buckets`):
+/// `start` the `buckets + 1` offsets, `sorted` the particles, bucket by bucket in ascending
+/// order. The particles are counted and placed in contiguous parts in parallel, each part's
+/// run of a bucket after the runs of the parts before it, so the result is the same for any
+/// number of parts (threads). `counts` is scratch (parts x buckets).
+fn sort_by_cell(
+    bucket_of: &[u32],
+    buckets: usize,
+    start: &mut Vec<u32>,
+    sorted: &mut Vec<u32>,
+    counts: &mut Vec<u32>,
+) {
+    let n = bucket_of.len();
+    let parts = rayon::current_num_threads().clamp(1, n.div_ceil(4096).max(1));
+    let per = n.div_ceil(parts).max(1);
+    counts.clear();
+    counts.resize(parts * buckets, 0);
+    counts
+        .par_chunks_mut(buckets)
+        .zip(bucket_of.par_chunks(per))
+        .for_each(|(count, part)| {
+            for &b in part {
+                count[b as usize] += 1;
+            }
+        });
+    // each part's first slot in each bucket, and the buckets' offsets
+    start.clear();
+    start.resize(buckets + 1, 0);
+    let mut next = 0u32;
+    for (b, s) in start[..buckets].iter_mut().enumerate() {
+        *s = next;
+        for k in 0..parts {
+            let c = &mut counts[k * buckets + b];
+            let here = *c;
+            *c = next;
+            next += here;
+        }
+    }
+    start[buckets] = next;
+    sorted.clear();
+    sorted.resize(n, 0);
+    let out = SharedSlots(sorted.as_mut_ptr());
+    counts
+        .par_chunks_mut(buckets)
+        .zip(bucket_of.par_chunks(per))
+        .enumerate()
+        .for_each(|(k, (slot, part))| {
+            let out = &out;
+            for (q, &b) in part.iter().enumerate() {
+                let s = &mut slot[b as usize];
+                // SAFETY: part k's particles of bucket b go to the slots from its first one
+                // (set above) on, up to the next part's first one: every slot below n is
+                // written by exactly one particle of one part.
+                unsafe { out.0.add(*s as usize).write((k * per + q) as u32) };
+                *s += 1;
+            }
+        });
+}
+
+/// The result of [`sort_by_cell`], written from parallel parts at disjoint slots.
+struct SharedSlots(*mut u32);
+// SAFETY: the parts write disjoint slots (see `sort_by_cell`).
+unsafe impl Sync for SharedSlots {}
 
 /// Append to `js` the candidates closer than `sqrt(r2max)` to `pi` (other than `i` itself) and
 /// to `rs` their squared distances. Branch-free: every candidate is written at the end and
@@ -501,6 +559,32 @@ mod tests {
         #[test]
         fn equals_brute_force_3d(pts in proptest::collection::vec((-1.0f64..1.0, 0.0f64..0.3, -0.5f64..2.0), 0..300), radius in 0.02f64..0.6) {
             check::<3>(pts.into_iter().map(|(x, y, z)| [x, y, z]).collect(), radius);
+        }
+
+        /// The parallel counting sort is the serial stable one, on 1, 2 and 3 threads (parts
+        /// of 4,096 particles at least: up to 5 parts here).
+        #[test]
+        fn the_sort_by_cell_is_the_stable_one_for_any_number_of_parts(
+            buckets in 1usize..5000,
+            keys in proptest::collection::vec(0u32..u32::MAX, 0..20000),
+        ) {
+            let keys: Vec<u32> = keys.iter().map(|k| k % buckets as u32).collect();
+            let mut want: Vec<u32> = (0..keys.len() as u32).collect();
+            want.sort_by_key(|&i| keys[i as usize]);
+            let mut want_start = vec![0u32; buckets + 1];
+            for &k in &keys {
+                want_start[k as usize + 1] += 1;
+            }
+            for b in 0..buckets {
+                want_start[b + 1] += want_start[b];
+            }
+            for threads in [1, 2, 3] {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                let (mut start, mut sorted, mut counts) = (Vec::new(), Vec::new(), Vec::new());
+                pool.install(|| sort_by_cell(&keys, buckets, &mut start, &mut sorted, &mut counts));
+                prop_assert_eq!(&sorted, &want);
+                prop_assert_eq!(&start, &want_start);
+            }
         }
 
         #[test]
