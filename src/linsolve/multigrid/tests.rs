@@ -255,14 +255,24 @@ fn later_system(
     (b, ids)
 }
 
-#[test]
-fn a_carried_hierarchy_preconditions_a_later_system() {
-    let m = 80;
+/// A solve whose hierarchy, built for the system of `poisson(m)`, was carried to a later one
+/// (a free surface moved down two rows, a column of new unknowns, the rest moved).
+struct CarriedSolve {
+    params: SolverParams,
+    solver: crate::linsolve::Solver,
+    /// The later system: matrix, particles, right-hand side, solution, report.
+    a2: CsrMatrix,
+    ids2: Vec<u32>,
+    b2: Vec<f64>,
+    x2: Vec<f64>,
+    report: crate::linsolve::SolveReport,
+}
+
+fn carried_solve(m: usize) -> CarriedSolve {
     let a = poisson(m);
     let ids: Vec<u32> = (0..a.n as u32).collect();
-    // a free surface moved down two rows, a column of new unknowns, the rest moved
     let (a2, ids2) = later_system(&a, |i| i / m >= m - 2, |i| i % m == 40);
-    let p = SolverParams {
+    let params = SolverParams {
         sa_max_reuse: 10,
         sa_rebuild_growth: 100.0,
         ..params()
@@ -270,14 +280,42 @@ fn a_carried_hierarchy_preconditions_a_later_system() {
     let mut solver = crate::linsolve::Solver::default();
     let mut x = vec![0.0; a.n];
     solver
-        .solve(&p, &SlicedMatrix::from(&a), &noise(a.n, 5), &mut x, &ids)
+        .solve(
+            &params,
+            &SlicedMatrix::from(&a),
+            &noise(a.n, 5),
+            &mut x,
+            &ids,
+        )
         .expect("CG converges");
     let b2 = noise(a2.n, 6);
     let mut x2 = vec![0.0; a2.n];
-    let carried = solver
-        .solve(&p, &SlicedMatrix::from(&a2), &b2, &mut x2, &ids2)
+    let report = solver
+        .solve(&params, &SlicedMatrix::from(&a2), &b2, &mut x2, &ids2)
         .expect("CG converges with the carried hierarchy");
     assert_eq!(solver.sa.builds, 1, "the hierarchy was carried");
+    CarriedSolve {
+        params,
+        solver,
+        a2,
+        ids2,
+        b2,
+        x2,
+        report,
+    }
+}
+
+#[test]
+fn a_carried_hierarchy_preconditions_a_later_system() {
+    let CarriedSolve {
+        params: p,
+        mut solver,
+        a2,
+        ids2,
+        b2,
+        x2,
+        report: carried,
+    } = carried_solve(80);
     assert!(carried.residual <= 1e-8);
     let mut xd = vec![0.0; a2.n];
     cholesky_solve(&a2, &b2, &mut xd).expect("SPD");
@@ -393,30 +431,14 @@ fn the_cycles_last_pass_sums_r_dot_z_as_the_dot_product_does() {
         );
     }
     // a carried hierarchy with new unknowns (its restriction gathers)
-    let ids: Vec<u32> = (0..a.n as u32).collect();
-    let (a2, ids2) = later_system(&a, |i| i / m >= m - 2, |i| i % m == 40);
-    let p = SolverParams {
-        sa_max_reuse: 10,
-        sa_rebuild_growth: 100.0,
-        ..params()
-    };
-    let mut solver = crate::linsolve::Solver::default();
-    let mut x = vec![0.0; a.n];
-    solver
-        .solve(&p, &sliced, &noise(a.n, 5), &mut x, &ids)
-        .expect("CG converges");
-    let sliced2 = SlicedMatrix::from(&a2);
-    let mut x2 = vec![0.0; a2.n];
-    solver
-        .solve(&p, &sliced2, &noise(a2.n, 6), &mut x2, &ids2)
-        .expect("CG converges");
-    assert_eq!(solver.sa.builds, 1, "the hierarchy was carried");
+    let mut c = carried_solve(m);
+    let sliced2 = SlicedMatrix::from(&c.a2);
     dot_on_the_way(
         &mut SaCycle {
             a: &sliced2,
-            sa: &mut solver.sa,
+            sa: &mut c.solver.sa,
         },
-        &noise(a2.n, 12),
+        &noise(c.a2.n, 12),
     );
     // Jacobi
     let mut jacobi = crate::linsolve::Jacobi::default();
