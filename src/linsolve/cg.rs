@@ -46,9 +46,7 @@ impl Jacobi {
         }
         Ok(())
     }
-}
 
-impl Jacobi {
     /// z = D^-1 r over one block starting at row `lo`.
     fn block(&self, r: &[f64], zc: &mut [f64], lo: usize) {
         for (k, zk) in zc.iter_mut().enumerate() {

@@ -65,7 +65,7 @@ pub fn vcycle(
     cycle(a, b, x, levels, coarse, false, None);
 }
 
-/// [`vcycle`], returning b.x as [`blocks_dot`](crate::linsolve::reduce::blocks_dot) forms it (its per-block sums in `partial`).
+/// [`vcycle`], returning b.x as [`blocks_dot`] forms it (its per-block sums in `partial`).
 pub fn vcycle_dot(
     a: &SlicedMatrix,
     b: &[f64],

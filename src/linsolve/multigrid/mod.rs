@@ -21,6 +21,7 @@ mod strength;
 use super::carry::{Carry, Reuse};
 use super::cg::Preconditioner;
 use super::csr::Row;
+use super::reduce::blocks_dot;
 use super::{SlicedMatrix, SolverError, SparseRows};
 use crate::method::SolverParams;
 use assemble::Pieces;
@@ -299,7 +300,7 @@ pub struct SaCycle<'a> {
 }
 
 impl SaCycle<'_> {
-    /// z = M r; with `partial`, r.z as [`blocks_dot`](super::reduce::blocks_dot) forms it,
+    /// z = M r; with `partial`, r.z as [`blocks_dot`] forms it,
     /// summed by the cycle's last pass.
     fn run(&mut self, r: &[f64], z: &mut [f64], partial: Option<&mut Vec<f64>>) -> Option<f64> {
         let sa = &mut *self.sa;
@@ -333,9 +334,9 @@ impl Preconditioner for SaCycle<'_> {
         z: &mut [f64],
         partial: &mut Vec<f64>,
     ) -> Result<f64, SolverError> {
-        Ok(self
-            .run(r, z, Some(partial))
-            .expect("the cycle sums the dot it is given"))
+        let dot = self.run(r, z, Some(&mut *partial));
+        // every cycle given `partial` sums the dot; the fallback only keeps this total
+        Ok(dot.unwrap_or_else(|| blocks_dot(r, z, partial)))
     }
 }
 

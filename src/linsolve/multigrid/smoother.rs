@@ -75,7 +75,8 @@ impl Chebyshev {
     }
 
     /// [`Chebyshev::smooth`] from the incoming x, returning b.x (the new x) as
-    /// [`blocks_dot`](crate::linsolve::reduce::blocks_dot) forms it, its per-block sums in `partial`: the last pass sums it.
+    /// [`blocks_dot`](crate::linsolve::reduce::blocks_dot) forms it, its per-block sums in
+    /// `partial`: the last pass sums it.
     pub fn smooth_dot(
         &mut self,
         a: &impl RowProducts,
