@@ -24,6 +24,24 @@ pub trait Preconditioner {
         self.apply(r, z)?;
         Ok(blocks_dot(r, z, partial))
     }
+
+    /// Where the preconditioner's first pass is pointwise, z_i = (d_i r_i) t: `Some((d, t))`,
+    /// so that the pass that makes r can make z too and [`Preconditioner::apply_dot_from`] go
+    /// on from there (the same bits).
+    fn pointwise_start(&self) -> Option<(&[f64], f64)> {
+        None
+    }
+
+    /// [`Preconditioner::apply_dot`] with z holding the pointwise start already (where there
+    /// is one; otherwise z is made from r as by `apply_dot`).
+    fn apply_dot_from(
+        &mut self,
+        r: &[f64],
+        z: &mut [f64],
+        partial: &mut Vec<f64>,
+    ) -> Result<f64, SolverError> {
+        self.apply_dot(r, z, partial)
+    }
 }
 
 /// The inverse of the matrix diagonal.
@@ -153,18 +171,28 @@ pub fn conjugate_gradient<A: RowProducts + ?Sized>(
             return Err(SolverError::NotPositiveDefinite(format!("p.Ap = {pq:e}")));
         }
         let alpha = rz / pq;
-        // x += alpha p, r -= alpha q; r.r
+        // x += alpha p, r -= alpha q; r.r; and the preconditioner's pointwise start from r
+        let start = m.pointwise_start();
+        let started = start.is_some();
         {
             let (p, q) = (&w.p, &w.q);
             x.par_chunks_mut(BLOCK)
                 .zip(w.r.par_chunks_mut(BLOCK))
                 .zip(p.par_chunks(BLOCK).zip(q.par_chunks(BLOCK)))
-                .map(|((xc, rc), (pc, qc))| {
+                .zip(w.z.par_chunks_mut(BLOCK))
+                .enumerate()
+                .map(|(blk, (((xc, rc), (pc, qc)), zc))| {
                     let mut rr = 0.0;
-                    for (((xk, rk), &pk), &qk) in xc.iter_mut().zip(rc).zip(pc).zip(qc) {
+                    for (((xk, rk), &pk), &qk) in xc.iter_mut().zip(rc.iter_mut()).zip(pc).zip(qc) {
                         *xk += alpha * pk;
                         *rk -= alpha * qk;
                         rr += *rk * *rk;
+                    }
+                    if let Some((d, t)) = start {
+                        for ((zk, &rk), &dk) in zc.iter_mut().zip(rc.iter()).zip(&d[blk * BLOCK..])
+                        {
+                            *zk = dk * rk * t;
+                        }
                     }
                     rr
                 })
@@ -180,7 +208,11 @@ pub fn conjugate_gradient<A: RowProducts + ?Sized>(
                 residual: r_norm / b_norm,
             });
         }
-        let rz_new = m.apply_dot(&w.r, &mut w.z, &mut w.partial)?;
+        let rz_new = if started {
+            m.apply_dot_from(&w.r, &mut w.z, &mut w.partial)?
+        } else {
+            m.apply_dot(&w.r, &mut w.z, &mut w.partial)?
+        };
         let beta = rz_new / rz;
         rz = rz_new;
         {

@@ -93,9 +93,16 @@ impl CarriedFine {
         self.res.resize(a.n(), 0.0);
     }
 
-    /// `x = M b` for the current matrix `a`, `levels` the hierarchy. With `partial`, returns
+    /// The smoother of the finest level (the current matrix's).
+    pub fn smoother(&self) -> &Chebyshev {
+        &self.smoother
+    }
+
+    /// `x = M b` for the current matrix `a`, `levels` the hierarchy; `smoothed`: x already
+    /// holds the smoothing from zero. With `partial`, returns
     /// b.x as [`blocks_dot`](crate::linsolve::reduce::blocks_dot) forms it (its per-block
     /// sums in `partial`), summed by the last smoothing.
+    #[allow(clippy::too_many_arguments)]
     pub fn vcycle(
         &mut self,
         a: &SlicedMatrix,
@@ -103,12 +110,15 @@ impl CarriedFine {
         x: &mut [f64],
         levels: &mut [Level],
         coarse: &mut CoarseSolve,
+        smoothed: bool,
         partial: Option<&mut Vec<f64>>,
     ) -> Option<f64> {
         let Some((lv, rest)) = levels.split_first_mut() else {
             unreachable!("a carried hierarchy has a level above the coarsest");
         };
-        self.smoother.smooth(a, b, x, true);
+        if !smoothed {
+            self.smoother.smooth(a, b, x, true);
+        }
         a.residual(b, x, &mut self.res);
         let rows = &self.rows;
         let smoothed = if rows.is_empty() {

@@ -65,16 +65,18 @@ pub fn vcycle(
     cycle(a, b, x, levels, coarse, false, None);
 }
 
-/// [`vcycle`], returning b.x as [`blocks_dot`] forms it (its per-block sums in `partial`).
+/// [`vcycle`], returning b.x as [`blocks_dot`] forms it (its per-block sums in `partial`);
+/// `smoothed`: x already holds the finest level's smoothing from zero.
 pub fn vcycle_dot(
     a: &SlicedMatrix,
     b: &[f64],
     x: &mut [f64],
     levels: &mut [Level],
     coarse: &mut CoarseSolve,
+    smoothed: bool,
     partial: &mut Vec<f64>,
 ) -> f64 {
-    match cycle(a, b, x, levels, coarse, false, Some(&mut *partial)) {
+    match cycle(a, b, x, levels, coarse, smoothed, Some(&mut *partial)) {
         Some(dot) => dot,
         None => blocks_dot(b, x, partial),
     }

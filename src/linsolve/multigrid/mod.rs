@@ -302,15 +302,24 @@ pub struct SaCycle<'a> {
 impl SaCycle<'_> {
     /// z = M r; with `partial`, r.z as [`blocks_dot`] forms it,
     /// summed by the cycle's last pass.
-    fn run(&mut self, r: &[f64], z: &mut [f64], partial: Option<&mut Vec<f64>>) -> Option<f64> {
+    /// `smoothed`: z already holds the finest smoothing from zero
+    /// ([`Preconditioner::pointwise_start`]).
+    fn run(
+        &mut self,
+        r: &[f64],
+        z: &mut [f64],
+        smoothed: bool,
+        partial: Option<&mut Vec<f64>>,
+    ) -> Option<f64> {
         let sa = &mut *self.sa;
         let (levels, coarse) = (&mut sa.levels[..sa.used], &mut sa.coarse);
         let clock = Instant::now();
         let dot = if sa.carry.is_carried() {
-            sa.fine.vcycle(self.a, r, z, levels, coarse, partial)
+            sa.fine
+                .vcycle(self.a, r, z, levels, coarse, smoothed, partial)
         } else {
             match partial {
-                Some(partial) => Some(vcycle_dot(self.a, r, z, levels, coarse, partial)),
+                Some(partial) => Some(vcycle_dot(self.a, r, z, levels, coarse, smoothed, partial)),
                 None => {
                     vcycle(self.a, r, z, levels, coarse);
                     None
@@ -324,7 +333,7 @@ impl SaCycle<'_> {
 
 impl Preconditioner for SaCycle<'_> {
     fn apply(&mut self, r: &[f64], z: &mut [f64]) -> Result<(), SolverError> {
-        self.run(r, z, None);
+        self.run(r, z, false, None);
         Ok(())
     }
 
@@ -334,8 +343,34 @@ impl Preconditioner for SaCycle<'_> {
         z: &mut [f64],
         partial: &mut Vec<f64>,
     ) -> Result<f64, SolverError> {
-        let dot = self.run(r, z, Some(&mut *partial));
+        let dot = self.run(r, z, false, Some(&mut *partial));
         // every cycle given `partial` sums the dot; the fallback only keeps this total
+        Ok(dot.unwrap_or_else(|| blocks_dot(r, z, partial)))
+    }
+
+    fn pointwise_start(&self) -> Option<(&[f64], f64)> {
+        let sa = &*self.sa;
+        if sa.used == 0 {
+            return None;
+        }
+        let finest = if sa.carry.is_carried() {
+            sa.fine.smoother()
+        } else {
+            &sa.levels[0].smoother
+        };
+        finest
+            .pointwise_from_zero()
+            .map(|t| (&finest.inv_diag[..], t))
+    }
+
+    fn apply_dot_from(
+        &mut self,
+        r: &[f64],
+        z: &mut [f64],
+        partial: &mut Vec<f64>,
+    ) -> Result<f64, SolverError> {
+        let smoothed = self.pointwise_start().is_some();
+        let dot = self.run(r, z, smoothed, Some(&mut *partial));
         Ok(dot.unwrap_or_else(|| blocks_dot(r, z, partial)))
     }
 }

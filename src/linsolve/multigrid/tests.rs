@@ -395,8 +395,10 @@ fn the_hierarchy_is_rebuilt_after_max_reuse_solves_or_when_iterations_grow() {
     assert_eq!(solver.sa.builds, 3);
 }
 
-/// z and r.z of `m.apply_dot`: the bits of `m.apply` and of the dot product after it.
-fn dot_on_the_way(m: &mut dyn Preconditioner, r: &[f64]) {
+/// z and r.z of `m.apply_dot`: the bits of `m.apply` and of the dot product after it; and
+/// where `m` has a pointwise start (`started`: whether it must), the same from
+/// `m.apply_dot_from` on z holding that start.
+fn dot_on_the_way(m: &mut dyn Preconditioner, r: &[f64], started: bool) {
     let (mut z1, mut z2) = (vec![0.0; r.len()], vec![0.0; r.len()]);
     m.apply(r, &mut z1).unwrap();
     let mut partial = Vec::new();
@@ -405,10 +407,22 @@ fn dot_on_the_way(m: &mut dyn Preconditioner, r: &[f64]) {
     assert_eq!(bits(&z1), bits(&z2));
     let want = crate::linsolve::reduce::blocks_dot(r, &z1, &mut Vec::new());
     assert_eq!(dot.to_bits(), want.to_bits());
+    let start = m.pointwise_start().map(|(d, t)| {
+        r.iter()
+            .zip(d)
+            .map(|(ri, di)| di * ri * t)
+            .collect::<Vec<_>>()
+    });
+    assert_eq!(start.is_some(), started);
+    if let Some(mut z3) = start {
+        let dot3 = m.apply_dot_from(r, &mut z3, &mut partial).unwrap();
+        assert_eq!(bits(&z1), bits(&z3));
+        assert_eq!(dot3.to_bits(), want.to_bits());
+    }
 }
 
 #[test]
-fn the_cycles_last_pass_sums_r_dot_z_as_the_dot_product_does() {
+fn the_cycles_first_and_last_passes_may_be_made_by_cgs_own() {
     let m = 80;
     let a = poisson(m);
     let sliced = SlicedMatrix::from(&a);
@@ -428,6 +442,7 @@ fn the_cycles_last_pass_sums_r_dot_z_as_the_dot_product_does() {
                 sa: &mut sa,
             },
             &r,
+            degree == 1,
         );
     }
     // a carried hierarchy with new unknowns (its restriction gathers)
@@ -439,11 +454,12 @@ fn the_cycles_last_pass_sums_r_dot_z_as_the_dot_product_does() {
             sa: &mut c.solver.sa,
         },
         &noise(c.a2.n, 12),
+        true,
     );
     // Jacobi
     let mut jacobi = crate::linsolve::Jacobi::default();
     jacobi.setup(&sliced).unwrap();
-    dot_on_the_way(&mut jacobi, &r);
+    dot_on_the_way(&mut jacobi, &r, false);
 }
 
 #[test]
