@@ -300,9 +300,8 @@ pub struct SaCycle<'a> {
 }
 
 impl SaCycle<'_> {
-    /// z = M r; with `partial`, r.z as [`blocks_dot`] forms it,
-    /// summed by the cycle's last pass.
-    /// `smoothed`: z already holds the finest smoothing from zero
+    /// z = M r; with `partial`, r.z as [`blocks_dot`] forms it, summed by the cycle's last
+    /// pass. `smoothed`: z already holds the finest smoothing from zero
     /// ([`Preconditioner::pointwise_start`]).
     fn run(
         &mut self,
@@ -329,6 +328,13 @@ impl SaCycle<'_> {
         sa.timing.cycle_s += clock.elapsed().as_secs_f64();
         dot
     }
+
+    /// [`SaCycle::run`] with the dot product (every cycle given `partial` sums it; the
+    /// fallback only keeps this total).
+    fn run_dot(&mut self, r: &[f64], z: &mut [f64], smoothed: bool, partial: &mut Vec<f64>) -> f64 {
+        let dot = self.run(r, z, smoothed, Some(&mut *partial));
+        dot.unwrap_or_else(|| blocks_dot(r, z, partial))
+    }
 }
 
 impl Preconditioner for SaCycle<'_> {
@@ -343,9 +349,7 @@ impl Preconditioner for SaCycle<'_> {
         z: &mut [f64],
         partial: &mut Vec<f64>,
     ) -> Result<f64, SolverError> {
-        let dot = self.run(r, z, false, Some(&mut *partial));
-        // every cycle given `partial` sums the dot; the fallback only keeps this total
-        Ok(dot.unwrap_or_else(|| blocks_dot(r, z, partial)))
+        Ok(self.run_dot(r, z, false, partial))
     }
 
     fn pointwise_start(&self) -> Option<(&[f64], f64)> {
@@ -370,8 +374,7 @@ impl Preconditioner for SaCycle<'_> {
         partial: &mut Vec<f64>,
     ) -> Result<f64, SolverError> {
         let smoothed = self.pointwise_start().is_some();
-        let dot = self.run(r, z, smoothed, Some(&mut *partial));
-        Ok(dot.unwrap_or_else(|| blocks_dot(r, z, partial)))
+        Ok(self.run_dot(r, z, smoothed, partial))
     }
 }
 
