@@ -561,8 +561,8 @@ mod tests {
             check::<3>(pts.into_iter().map(|(x, y, z)| [x, y, z]).collect(), radius);
         }
 
-        /// The parallel counting sort is the serial stable one, on 1, 2 and 3 threads (parts
-        /// of 4,096 particles at least: up to 5 parts here).
+        /// The parallel counting sort is the serial stable one, on 1, 2 and 3 threads (a part
+        /// per thread, each of 4,096 particles at least: up to 3 parts here).
         #[test]
         fn the_sort_by_cell_is_the_stable_one_for_any_number_of_parts(
             buckets in 1usize..5000,
