@@ -136,13 +136,7 @@ impl CarriedFine {
         } else {
             add_prolongation(&self.p_now, &lv.xc, x, &mut self.res);
         }
-        match partial {
-            Some(partial) => Some(self.smoother.smooth_dot(a, b, x, partial)),
-            None => {
-                self.smoother.smooth(a, b, x, false);
-                None
-            }
-        }
+        self.smoother.smooth_summing(a, b, x, partial)
     }
 }
 

@@ -4,7 +4,6 @@
 
 use super::coarse::DenseCholesky;
 use super::smoother::Chebyshev;
-use crate::linsolve::reduce::blocks_dot;
 use crate::linsolve::{RowProducts, SlicedMatrix};
 use rayon::prelude::*;
 
@@ -65,23 +64,6 @@ pub fn vcycle(
     cycle(a, b, x, levels, coarse, false, None);
 }
 
-/// [`vcycle`], returning b.x as [`blocks_dot`] forms it (its per-block sums in `partial`);
-/// `smoothed`: x already holds the finest level's smoothing from zero.
-pub fn vcycle_dot(
-    a: &SlicedMatrix,
-    b: &[f64],
-    x: &mut [f64],
-    levels: &mut [Level],
-    coarse: &mut CoarseSolve,
-    smoothed: bool,
-    partial: &mut Vec<f64>,
-) -> f64 {
-    match cycle(a, b, x, levels, coarse, smoothed, Some(&mut *partial)) {
-        Some(dot) => dot,
-        None => blocks_dot(b, x, partial),
-    }
-}
-
 /// The V-cycle; `smoothed`: x already holds the smoothing from zero (made by the restriction
 /// that made b). With `partial`, the last smoothing also sums b.x (returned; `None` where
 /// the level is the coarsest).
@@ -117,13 +99,7 @@ pub fn cycle(
     );
     // the product in the residual's place (no longer needed)
     add_prolongation(&lv.p, &lv.xc, x, &mut lv.res);
-    match partial {
-        Some(partial) => Some(lv.smoother.smooth_dot(a, b, x, partial)),
-        None => {
-            lv.smoother.smooth(a, b, x, false);
-            None
-        }
-    }
+    lv.smoother.smooth_summing(a, b, x, partial)
 }
 
 /// `bc = R res`, the next level's right-hand side; where the next level (the first of `next`)

@@ -27,7 +27,7 @@ use crate::method::SolverParams;
 use assemble::Pieces;
 use carried::CarriedFine;
 use coarse::DenseCholesky;
-use cycle::{CoarseSolve, Level, vcycle, vcycle_dot};
+use cycle::{CoarseSolve, Level, cycle, vcycle};
 use rayon::prelude::*;
 use smoother::Chebyshev;
 use std::time::Instant;
@@ -317,13 +317,7 @@ impl SaCycle<'_> {
             sa.fine
                 .vcycle(self.a, r, z, levels, coarse, smoothed, partial)
         } else {
-            match partial {
-                Some(partial) => Some(vcycle_dot(self.a, r, z, levels, coarse, smoothed, partial)),
-                None => {
-                    vcycle(self.a, r, z, levels, coarse);
-                    None
-                }
-            }
+            cycle(self.a, r, z, levels, coarse, smoothed, partial)
         };
         sa.timing.cycle_s += clock.elapsed().as_secs_f64();
         dot

@@ -74,18 +74,26 @@ impl Chebyshev {
         self.smooth_with(a, b, x, zero, None);
     }
 
-    /// [`Chebyshev::smooth`] from the incoming x, returning b.x (the new x) as
+    /// [`Chebyshev::smooth`] from the incoming x; with `partial`, returns b.x (the new x) as
     /// [`blocks_dot`](crate::linsolve::reduce::blocks_dot) forms it, its per-block sums in
     /// `partial`: the last pass sums it.
-    pub fn smooth_dot(
+    pub fn smooth_summing(
         &mut self,
         a: &impl RowProducts,
         b: &[f64],
         x: &mut [f64],
-        partial: &mut Vec<f64>,
-    ) -> f64 {
-        self.smooth_with(a, b, x, false, Some(&mut *partial));
-        total(partial)
+        partial: Option<&mut Vec<f64>>,
+    ) -> Option<f64> {
+        match partial {
+            Some(partial) => {
+                self.smooth_with(a, b, x, false, Some(&mut *partial));
+                Some(total(partial))
+            }
+            None => {
+                self.smooth_with(a, b, x, false, None);
+                None
+            }
+        }
     }
 
     fn smooth_with(
