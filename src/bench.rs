@@ -1,4 +1,5 @@
-//! `mps bench`: time a case's time loop (no output written) for several thread counts.
+//! `mps bench`: time a case's time loop (no output written) for several thread counts, in
+//! rounds whose order alternates, with the medians and the speed-up of each round.
 
 use crate::case::Case;
 use crate::pipeline::Simulation;
@@ -9,6 +10,8 @@ use std::time::Instant;
 #[derive(Debug, Clone, Copy)]
 pub struct BenchResult {
     pub threads: usize,
+    /// The round it ran in (0-based; `bench`'s `rounds`).
+    pub round: usize,
     pub particles: usize,
     pub steps: usize,
     pub wall_s: f64,
@@ -37,7 +40,11 @@ pub fn process_cpu_seconds() -> f64 {
     tv(u.ru_utime) + tv(u.ru_stime)
 }
 
-fn time_loop<const D: usize>(case: &Case, threads: usize) -> Result<BenchResult, crate::RunError> {
+fn time_loop<const D: usize>(
+    case: &Case,
+    threads: usize,
+    round: usize,
+) -> Result<BenchResult, crate::RunError> {
     let mut sim = Simulation::<D>::new(case);
     let started = Instant::now();
     let cpu0 = process_cpu_seconds();
@@ -51,6 +58,7 @@ fn time_loop<const D: usize>(case: &Case, threads: usize) -> Result<BenchResult,
     let particles = sim.particles.len();
     Ok(BenchResult {
         threads,
+        round,
         particles,
         steps: sim.step,
         wall_s,
@@ -64,19 +72,197 @@ fn time_loop<const D: usize>(case: &Case, threads: usize) -> Result<BenchResult,
     })
 }
 
-/// Run the case once per thread count.
-pub fn bench(case: &Case, threads: &[usize]) -> Result<Vec<BenchResult>, crate::RunError> {
-    threads
-        .iter()
-        .map(|&t| {
+/// Run the case once per thread count in each of `rounds` rounds (at least one). The thread
+/// counts run in the given order in even rounds and in reverse in odd ones, so that a machine
+/// whose speed drifts over minutes does not favour one count. `done` sees each result as its
+/// run ends; the results are returned in the order run.
+pub fn bench(
+    case: &Case,
+    threads: &[usize],
+    rounds: usize,
+    mut done: impl FnMut(&BenchResult),
+) -> Result<Vec<BenchResult>, crate::RunError> {
+    let mut runs = Vec::with_capacity(rounds.max(1) * threads.len());
+    for round in 0..rounds.max(1) {
+        for t in round_order(threads, round) {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(t.max(1))
                 .build()
                 .expect("a thread pool");
-            pool.install(|| match case.dim {
-                2 => time_loop::<2>(case, t),
-                _ => time_loop::<3>(case, t),
-            })
+            let r = pool.install(|| match case.dim {
+                2 => time_loop::<2>(case, t, round),
+                _ => time_loop::<3>(case, t, round),
+            })?;
+            done(&r);
+            runs.push(r);
+        }
+    }
+    Ok(runs)
+}
+
+/// The thread counts of one round: as given in even rounds, reversed in odd ones.
+pub fn round_order(threads: &[usize], round: usize) -> impl Iterator<Item = usize> + '_ {
+    let n = threads.len();
+    (0..n).map(move |k| {
+        threads[if round.is_multiple_of(2) {
+            k
+        } else {
+            n - 1 - k
+        }]
+    })
+}
+
+/// The median of some values (the mean of the middle two for an even count); NaN for none.
+pub fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => v[n / 2],
+        n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
+    }
+}
+
+/// A median with the smallest and largest value it was taken over.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Spread {
+    pub median: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Spread {
+    pub fn of(values: &[f64]) -> Self {
+        Self {
+            median: median(values),
+            min: values.iter().copied().fold(f64::INFINITY, f64::min),
+            max: values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+}
+
+/// The runs of one thread count over the rounds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ThreadSummary {
+    pub threads: usize,
+    /// Wall microseconds per particle-step.
+    pub us_per_particle_step: Spread,
+    /// CPU microseconds per particle-step (all threads).
+    pub cpu_us_per_particle_step: Spread,
+    /// Each round's time of the fewest threads over this count's time in the same round; `None`
+    /// for the fewest threads themselves.
+    pub speedup: Option<Spread>,
+    /// Index (into the runs) of the run at the median: the lower middle one for an even count.
+    pub median_run: usize,
+}
+
+/// Medians and speed-ups of `bench`'s runs, one summary per thread count (in the order given).
+pub fn summarise(runs: &[BenchResult]) -> Vec<ThreadSummary> {
+    let Some(fewest) = runs.iter().map(|r| r.threads).min() else {
+        return Vec::new();
+    };
+    let mut counts: Vec<usize> = Vec::new();
+    for r in runs {
+        if !counts.contains(&r.threads) {
+            counts.push(r.threads);
+        }
+    }
+    let cpu_us = |r: &BenchResult| 1e6 * r.cpu_s / (r.particles as f64 * r.steps.max(1) as f64);
+    counts
+        .into_iter()
+        .map(|threads| {
+            let mine: Vec<usize> = (0..runs.len())
+                .filter(|&k| runs[k].threads == threads)
+                .collect();
+            let us: Vec<f64> = mine.iter().map(|&k| runs[k].us_per_particle_step).collect();
+            let cpu: Vec<f64> = mine.iter().map(|&k| cpu_us(&runs[k])).collect();
+            let ratios: Vec<f64> = mine
+                .iter()
+                .filter_map(|&k| {
+                    let base = runs
+                        .iter()
+                        .find(|b| b.round == runs[k].round && b.threads == fewest)?;
+                    Some(base.us_per_particle_step / runs[k].us_per_particle_step)
+                })
+                .collect();
+            let mut by_time = mine.clone();
+            by_time.sort_by(|&a, &b| {
+                runs[a]
+                    .us_per_particle_step
+                    .total_cmp(&runs[b].us_per_particle_step)
+            });
+            ThreadSummary {
+                threads,
+                us_per_particle_step: Spread::of(&us),
+                cpu_us_per_particle_step: Spread::of(&cpu),
+                speedup: (threads != fewest && !ratios.is_empty()).then(|| Spread::of(&ratios)),
+                median_run: by_time[(by_time.len() - 1) / 2],
+            }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(threads: usize, round: usize, us: f64) -> BenchResult {
+        BenchResult {
+            threads,
+            round,
+            particles: 1000,
+            steps: 10,
+            wall_s: us * 1e-6 * 1e4,
+            cpu_s: us * 1e-6 * 1e4 * threads as f64,
+            us_per_particle_step: us,
+            ppe_iterations_mean: 5.0,
+            ppe_iterations_max: 7,
+            hierarchy_builds: 0,
+            stages: StageTimes::default(),
+            multigrid: Default::default(),
+        }
+    }
+
+    #[test]
+    fn rounds_alternate_the_order_of_the_thread_counts() {
+        let t = [1, 2, 4];
+        assert_eq!(round_order(&t, 0).collect::<Vec<_>>(), [1, 2, 4]);
+        assert_eq!(round_order(&t, 1).collect::<Vec<_>>(), [4, 2, 1]);
+        assert_eq!(round_order(&t, 2).collect::<Vec<_>>(), [1, 2, 4]);
+    }
+
+    #[test]
+    fn the_median_of_odd_and_even_counts() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert!(median(&[]).is_nan());
+        let s = Spread::of(&[0.9, 1.2, 1.0]);
+        assert_eq!((s.median, s.min, s.max), (1.0, 0.9, 1.2));
+    }
+
+    #[test]
+    fn the_speed_up_is_each_rounds_own_ratio() {
+        // round 1 ran while the machine was twice as slow for both counts: each round's own
+        // ratio is 2 (2.2 in round 2), whatever the phase of the machine
+        let runs = [
+            run(1, 0, 1.0),
+            run(2, 0, 0.5),
+            run(2, 1, 1.0),
+            run(1, 1, 2.0),
+            run(1, 2, 1.1),
+            run(2, 2, 0.5),
+        ];
+        let s = summarise(&runs);
+        assert_eq!(s.len(), 2);
+        assert_eq!(s[0].threads, 1);
+        assert_eq!(s[0].speedup, None);
+        assert_eq!(s[0].us_per_particle_step.median, 1.1);
+        assert_eq!(runs[s[0].median_run].round, 2);
+        let up = s[1].speedup.expect("a speed-up for 2 threads");
+        assert_eq!((up.median, up.min, up.max), (2.0, 2.0, 2.2));
+        assert_eq!(s[1].us_per_particle_step.median, 0.5);
+        assert_eq!(s[1].cpu_us_per_particle_step.median, 1.0);
+        // the lower middle of the three 2-thread runs' times (0.5, 0.5, 1.0): round 0's or 2's
+        assert_eq!(runs[s[1].median_run].us_per_particle_step, 0.5);
+    }
 }

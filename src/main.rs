@@ -59,6 +59,10 @@ enum Command {
         /// Thread counts, comma separated.
         #[arg(long, value_delimiter = ',', default_value = "1,2")]
         threads: Vec<usize>,
+        /// Rounds of the thread counts (their order alternates from round to round); more than
+        /// one adds each count's median, its range and the median of the rounds' speed-ups.
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+        repeat: u32,
     },
     /// Run the validation cases and write a report (report.md, report.html, plots); the exit
     /// code is non-zero when a check fails.
@@ -312,7 +316,12 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
-        Command::Bench { case, set, threads } => {
+        Command::Bench {
+            case,
+            set,
+            threads,
+            repeat,
+        } => {
             let c = match load(&case, &set) {
                 Ok(c) => c,
                 Err(e) => {
@@ -330,24 +339,52 @@ fn main() -> ExitCode {
             println!(
                 "threads  particles  steps  wall_s  us/particle-step  PPE iter mean  max  cpu_s  cpu us/particle-step"
             );
-            match mps::bench::bench(&c, &threads) {
+            let row = |r: &mps::bench::BenchResult| {
+                println!(
+                    "{:>7}  {:>9}  {:>5}  {:>6.2}  {:>16.3}  {:>13.1}  {:>3}  {:>5.2}  {:>20.3}",
+                    r.threads,
+                    r.particles,
+                    r.steps,
+                    r.wall_s,
+                    r.us_per_particle_step,
+                    r.ppe_iterations_mean,
+                    r.ppe_iterations_max,
+                    r.cpu_s,
+                    1e6 * r.cpu_s / (r.particles as f64 * r.steps.max(1) as f64)
+                );
+            };
+            match mps::bench::bench(&c, &threads, repeat as usize, row) {
                 Ok(rows) => {
-                    for r in &rows {
+                    let summary = mps::bench::summarise(&rows);
+                    let split_of: Vec<&mps::bench::BenchResult> = if repeat > 1 {
                         println!(
-                            "{:>7}  {:>9}  {:>5}  {:>6.2}  {:>16.3}  {:>13.1}  {:>3}  {:>5.2}  {:>20.3}",
-                            r.threads,
-                            r.particles,
-                            r.steps,
-                            r.wall_s,
-                            r.us_per_particle_step,
-                            r.ppe_iterations_mean,
-                            r.ppe_iterations_max,
-                            r.cpu_s,
-                            1e6 * r.cpu_s / (r.particles as f64 * r.steps.max(1) as f64)
+                            "median of {repeat} rounds (min-max), us per particle-step; speed-up: the rounds' own ratios to {} thread(s)",
+                            rows.iter().map(|r| r.threads).min().unwrap_or(1)
                         );
-                    }
-                    println!("time by stage, us per particle-step (share of the wall time):");
-                    for r in &rows {
+                        println!(
+                            "threads  us/particle-step         cpu us/particle-step  speed-up"
+                        );
+                        let range = |s: mps::bench::Spread, d: usize| {
+                            format!("{:.d$} ({:.d$}-{:.d$})", s.median, s.min, s.max)
+                        };
+                        for s in &summary {
+                            println!(
+                                "{:>7}  {:<23}  {:<20.3}  {}",
+                                s.threads,
+                                range(s.us_per_particle_step, 3),
+                                s.cpu_us_per_particle_step.median,
+                                s.speedup.map_or("-".to_string(), |u| range(u, 2))
+                            );
+                        }
+                        println!(
+                            "time by stage, us per particle-step (share of the wall time), each count's median run:"
+                        );
+                        summary.iter().map(|s| &rows[s.median_run]).collect()
+                    } else {
+                        println!("time by stage, us per particle-step (share of the wall time):");
+                        rows.iter().collect()
+                    };
+                    for r in split_of {
                         let per = 1e6 / (r.particles as f64 * r.steps.max(1) as f64);
                         let split: Vec<String> = mps::timing::Stage::ALL
                             .iter()

@@ -648,6 +648,53 @@ fn plate_thinner_than_two_layers_is_refused() {
 }
 
 #[test]
+fn bench_rounds_alternate_their_order_and_give_the_same_steps() {
+    let s = scratch_dir("bench-rounds");
+    let o = mps(
+        &[
+            "bench",
+            "dam-break-lobovsky",
+            "--set",
+            "l0=0.02",
+            "--set",
+            "end_time=0.05",
+            "--threads",
+            "1,2",
+            "--repeat",
+            "3",
+        ],
+        &s.0,
+    );
+    assert!(o.status.success(), "bench failed:\n{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    let lines: Vec<&str> = out.lines().collect();
+    // the runs' rows follow the two header lines, in the order run
+    let runs: Vec<Vec<&str>> = lines[2..8]
+        .iter()
+        .map(|l| l.split_whitespace().collect())
+        .collect();
+    let threads: Vec<&str> = runs.iter().map(|r| r[0]).collect();
+    assert_eq!(threads, ["1", "2", "2", "1", "1", "2"], "{out}");
+    // every run is the same simulation: steps and iterations to the printed digits
+    for r in &runs {
+        assert_eq!(
+            (r[2], r[5], r[6]),
+            (runs[0][2], runs[0][5], runs[0][6]),
+            "{out}"
+        );
+    }
+    assert!(lines[8].starts_with("median of 3 rounds"), "{out}");
+    let two: Vec<&str> = lines[11].split_whitespace().collect();
+    assert_eq!(two[0], "2", "{out}");
+    let speedup: f64 = two[4].parse().expect("a speed-up");
+    assert!(speedup.is_finite() && speedup > 0.0, "{out}");
+    // no rounds is refused in words, not a panic
+    let o = mps(&["bench", "dam-break-lobovsky", "--repeat", "0"], &s.0);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("--repeat"), "{}", text(&o.stderr));
+}
+
+#[test]
 fn plate_preset_runs_coarse_with_force_probe_and_snapshot() {
     let s = scratch_dir("plate-run");
     let out = s.path("out");
