@@ -185,8 +185,19 @@ fn fix_mmap_threshold() {
     }
 }
 
+/// Output piped into a reader that stops early (`mps bench ... | head`) ends the process
+/// quietly, as it ends other Unix tools, instead of a panic at the next print. Files are
+/// written whole or not at all (`output::atomic`), so no file is left half written.
+fn quiet_on_closed_pipe() {
+    // SAFETY: restores the default disposition of one signal before any thread is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
     fix_mmap_threshold();
+    quiet_on_closed_pipe();
     tracing_subscriber::fmt()
         .with_writer(std::io::stderr)
         .with_target(false)

@@ -648,6 +648,32 @@ fn plate_thinner_than_two_layers_is_refused() {
 }
 
 #[test]
+fn a_reader_that_stops_early_ends_mps_without_a_panic() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    let s = scratch_dir("closed-pipe");
+    let mut child = Command::new(MPS)
+        .args(["presets"])
+        .current_dir(&s.0)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start mps");
+    // the reading end closes before mps has started up and printed
+    drop(child.stdout.take());
+    let o = child.wait_with_output().expect("mps ends");
+    let err = text(&o.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_ne!(o.status.code(), Some(PANIC_EXIT), "{err}");
+    // ended by the signal of the closed pipe (or, had it printed in time, a success)
+    assert!(
+        o.status.signal() == Some(libc::SIGPIPE) || o.status.success(),
+        "{:?}: {err}",
+        o.status
+    );
+}
+
+#[test]
 fn bench_rounds_alternate_their_order_and_give_the_same_steps() {
     let s = scratch_dir("bench-rounds");
     let o = mps(
