@@ -31,6 +31,7 @@ pub mod neighbours;
 pub mod operators;
 pub mod output;
 pub mod particles;
+pub mod pieces;
 pub mod pipeline;
 pub mod probes;
 pub mod rows;

@@ -186,11 +186,13 @@ impl<const D: usize> Operators<D> {
         vel: &[Vector<D>],
         out: &mut Vec<Matrix<D>>,
     ) {
+        use crate::pieces;
         use rayon::prelude::*;
         out.resize(kind.len(), [[0.0; D]; D]);
         out.par_iter_mut()
             .enumerate()
             .with_min_len(256)
+            .with_max_len(pieces::PIECE)
             .for_each(|(i, g)| {
                 *g = if kind[i] == Kind::Fluid {
                     self.velocity_gradient(nb, kind, pos, vel, i)

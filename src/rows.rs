@@ -128,6 +128,8 @@ impl<S: Default + Send + Sync, B: Copy + Default + Send + Sync> RowBuilder<S, B>
             self.tasks[..m]
                 .par_iter_mut()
                 .enumerate()
+                // one task a piece: a round on two threads is only 32 tasks of CHUNK rows
+                .with_max_len(1)
                 .for_each(|(t, task)| {
                     task.count.clear();
                     task.a.clear();

@@ -7,6 +7,7 @@
 use super::reduce::{BLOCK, block_dot, blocks_dot, total};
 use super::{RowProducts, SolveReport, SolverError, SparseRows};
 use crate::method::SolverParams;
+use crate::pieces;
 use rayon::prelude::*;
 
 /// z = M^-1 r for a symmetric positive definite M close to the matrix.
@@ -77,6 +78,7 @@ impl Preconditioner for Jacobi {
     fn apply(&mut self, r: &[f64], z: &mut [f64]) -> Result<(), SolverError> {
         z.par_chunks_mut(BLOCK)
             .enumerate()
+            .with_max_len(pieces::chunks(BLOCK))
             .for_each(|(blk, zc)| self.block(r, zc, blk * BLOCK));
         Ok(())
     }
@@ -90,6 +92,7 @@ impl Preconditioner for Jacobi {
         let this = &*self;
         z.par_chunks_mut(BLOCK)
             .enumerate()
+            .with_max_len(pieces::chunks(BLOCK))
             .map(|(blk, zc)| {
                 let lo = blk * BLOCK;
                 this.block(r, zc, lo);
@@ -155,6 +158,7 @@ pub fn conjugate_gradient<A: RowProducts + ?Sized>(
             let p = &w.p;
             w.q.par_chunks_mut(BLOCK)
                 .enumerate()
+                .with_max_len(pieces::chunks(BLOCK))
                 .map(|(blk, qc)| {
                     let lo = blk * BLOCK;
                     a.rows_dot(lo, p, qc);
@@ -181,6 +185,7 @@ pub fn conjugate_gradient<A: RowProducts + ?Sized>(
                 .zip(p.par_chunks(BLOCK).zip(q.par_chunks(BLOCK)))
                 .zip(w.z.par_chunks_mut(BLOCK))
                 .enumerate()
+                .with_max_len(pieces::chunks(BLOCK))
                 .map(|(blk, (((xc, rc), (pc, qc)), zc))| {
                     let mut rr = 0.0;
                     for (((xk, rk), &pk), &qk) in xc.iter_mut().zip(rc.iter_mut()).zip(pc).zip(qc) {
@@ -218,6 +223,7 @@ pub fn conjugate_gradient<A: RowProducts + ?Sized>(
         {
             w.p.par_chunks_mut(BLOCK)
                 .zip(w.z.par_chunks(BLOCK))
+                .with_max_len(pieces::chunks(BLOCK))
                 .for_each(|(pc, zc)| {
                     for (pk, &zk) in pc.iter_mut().zip(zc) {
                         *pk = zk + beta * *pk;

@@ -1,5 +1,6 @@
 //! Reductions in a fixed order, so that results are identical for any number of threads.
 
+use crate::pieces;
 use rayon::prelude::*;
 
 /// Block length of the fixed-order reductions.
@@ -33,6 +34,7 @@ pub fn total(partial: &[f64]) -> f64 {
 pub fn blocks_dot(a: &[f64], b: &[f64], partial: &mut Vec<f64>) -> f64 {
     a.par_chunks(BLOCK)
         .zip(b.par_chunks(BLOCK))
+        .with_max_len(pieces::chunks(BLOCK))
         .map(|(x, y)| block_dot(x, y))
         .collect_into_vec(partial);
     total(partial)

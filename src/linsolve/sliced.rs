@@ -15,6 +15,7 @@
 
 use super::CsrMatrix;
 use super::csr::{Entry, Row, SparseRows};
+use crate::pieces;
 use crate::rows::{CHUNK, RowBuilder, RowSink, Task, grow};
 use rayon::prelude::*;
 
@@ -36,17 +37,21 @@ pub trait RowProducts: Sync {
     fn mul(&self, x: &[f64], y: &mut [f64]) {
         y.par_chunks_mut(BLOCK)
             .enumerate()
+            .with_max_len(pieces::chunks(BLOCK))
             .for_each(|(blk, yc)| self.rows_dot(blk * BLOCK, x, yc));
     }
 
     /// `r = b - A x`
     fn residual(&self, b: &[f64], x: &[f64], r: &mut [f64]) {
-        r.par_chunks_mut(BLOCK).enumerate().for_each(|(blk, rc)| {
-            self.rows_dot(blk * BLOCK, x, rc);
-            for (ri, bi) in rc.iter_mut().zip(&b[blk * BLOCK..]) {
-                *ri = bi - *ri;
-            }
-        });
+        r.par_chunks_mut(BLOCK)
+            .enumerate()
+            .with_max_len(pieces::chunks(BLOCK))
+            .for_each(|(blk, rc)| {
+                self.rows_dot(blk * BLOCK, x, rc);
+                for (ri, bi) in rc.iter_mut().zip(&b[blk * BLOCK..]) {
+                    *ri = bi - *ri;
+                }
+            });
     }
 }
 

@@ -14,6 +14,7 @@
 use crate::dim::{self, Vector};
 use crate::neighbours::NeighbourList;
 use crate::particles::{Kind, Particles};
+use crate::pieces;
 use rayon::prelude::*;
 
 /// Keep every fluid particle at least `clearance` l0 off the wall faces; returns how many were
@@ -36,6 +37,7 @@ pub fn keep_clear<const D: usize>(
         .zip(dv.par_iter_mut())
         .enumerate()
         .with_min_len(512)
+        .with_max_len(pieces::PIECE)
         .map(|(i, (dxi, dvi))| {
             *dxi = [0.0; D];
             *dvi = [0.0; D];
@@ -102,6 +104,7 @@ pub fn keep_clear<const D: usize>(
             .zip(p.vel.par_iter_mut())
             .zip(dx.par_iter().zip(dv.par_iter()))
             .with_min_len(512)
+            .with_max_len(pieces::PIECE)
             .for_each(|((x, v), (dxi, dvi))| {
                 // only the particles put back: the others keep their bits
                 if *dxi != [0.0; D] {

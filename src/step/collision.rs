@@ -5,6 +5,7 @@ use crate::dim::{self, Vector};
 use crate::method::CollisionParams;
 use crate::neighbours::NeighbourList;
 use crate::particles::{Kind, Particles};
+use crate::pieces;
 use rayon::prelude::*;
 
 /// Apply the collision model; returns the number of colliding pairs seen from fluid particles,
@@ -26,6 +27,7 @@ pub fn collide<const D: usize>(
         .par_iter_mut()
         .enumerate()
         .with_min_len(256)
+        .with_max_len(pieces::PIECE)
         .map(|(i, out)| {
             let vi = vel[i];
             *out = vi;

@@ -6,6 +6,7 @@ use crate::method::{GradientKind, GradientReference};
 use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
 use crate::particles::{Kind, Particles};
+use crate::pieces;
 use rayon::prelude::*;
 
 /// Pressure gradient at particle i over its fluid and wall neighbours (dummies excluded).
@@ -87,6 +88,7 @@ pub fn correct<const D: usize>(
         grad.par_iter_mut()
             .enumerate()
             .with_min_len(256)
+            .with_max_len(pieces::PIECE)
             .for_each(|(i, g)| {
                 *g = if pr.kind[i] == Kind::Fluid {
                     pressure_gradient(ops, nb, pr, kind, reference, i)

@@ -4,6 +4,7 @@ use crate::dim::{self, Vector};
 use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
 use crate::particles::{Kind, Particles};
+use crate::pieces;
 use rayon::prelude::*;
 
 /// Viscosity and gravity, then the move to r*. `buf` is scratch space.
@@ -23,6 +24,7 @@ pub fn predict<const D: usize>(
     buf.par_iter_mut()
         .enumerate()
         .with_min_len(256)
+        .with_max_len(pieces::PIECE)
         .for_each(|(i, out)| {
             let v = vel[i];
             if kind[i] != Kind::Fluid {

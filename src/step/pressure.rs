@@ -28,6 +28,7 @@ use crate::method::{GradientKind, GradientReference, MethodParams, WallPressure}
 use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
 use crate::particles::{Kind, Particles, faces};
+use crate::pieces;
 use crate::rows::RowBuilder;
 use crate::step::correct::pressure_gradient;
 use rayon::prelude::*;
@@ -315,6 +316,7 @@ impl PressureSystem {
                 .par_iter_mut()
                 .enumerate()
                 .with_min_len(256)
+                .with_max_len(pieces::PIECE)
                 .for_each(|(u, b)| {
                     let i = particle[u] as usize;
                     if p.kind[i] == Kind::Fluid {
@@ -450,6 +452,7 @@ impl PressureSystem {
             .par_iter_mut()
             .enumerate()
             .with_min_len(256)
+            .with_max_len(pieces::PIECE)
             .for_each(|(i, hd)| {
                 if p.kind[i] == Kind::Fluid && p.surface[i] {
                     let f = ops.surface_vector(nb, &p.pos, i);

@@ -13,6 +13,7 @@ use crate::method::{ShiftingParams, TangentialBand};
 use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
 use crate::particles::{Kind, Particles};
+use crate::pieces;
 use rayon::prelude::*;
 
 /// Shift fluid particles towards a uniform distribution.
@@ -36,6 +37,7 @@ pub fn shift<const D: usize>(
     buf.par_iter_mut()
         .enumerate()
         .with_min_len(256)
+        .with_max_len(pieces::PIECE)
         .for_each(|(i, out)| {
             *out = [0.0; D];
             if pr.kind[i] != Kind::Fluid {

@@ -10,6 +10,7 @@ use crate::method::FilterForm;
 use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
 use crate::particles::{Kind, Particles};
+use crate::pieces;
 use rayon::prelude::*;
 
 /// Filter the fluid velocities with strength `eps` (per step).
@@ -32,6 +33,7 @@ pub fn smooth<const D: usize>(
     buf.par_iter_mut()
         .enumerate()
         .with_min_len(256)
+        .with_max_len(pieces::PIECE)
         .for_each(|(i, out)| {
             let mut v = vel[i];
             if kind[i] == Kind::Fluid {

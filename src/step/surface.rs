@@ -6,6 +6,7 @@ use crate::method::SurfaceParams;
 use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
 use crate::particles::{Kind, Particles};
+use crate::pieces;
 use rayon::prelude::*;
 
 /// Number density n* of every particle (Eq. 8) and the surface flags of fluid and wall particles.
@@ -23,6 +24,7 @@ pub fn detect<const D: usize>(
         .zip(p.surface.par_iter_mut())
         .enumerate()
         .with_min_len(256)
+        .with_max_len(pieces::PIECE)
         .for_each(|(i, (n, s))| {
             *n = ops.number_density(nb, i);
             *s = matches!(kind[i], Kind::Fluid | Kind::Wall) && {

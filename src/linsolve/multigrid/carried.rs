@@ -15,6 +15,7 @@
 use super::cycle::{CoarseSolve, Level, add_prolongation, cycle, restrict};
 use super::smoother::Chebyshev;
 use crate::linsolve::{RowProducts, SlicedMatrix, SparseRows};
+use crate::pieces;
 use crate::rows::RowBuilder;
 use rayon::prelude::*;
 
@@ -173,6 +174,7 @@ fn plan_gather(
 fn gather(from: &[u32], extra: &[(u32, u32)], res: &[f64], out: &mut [f64]) {
     out.par_chunks_mut(CHUNK)
         .enumerate()
+        .with_max_len(pieces::chunks(CHUNK))
         .for_each(|(blk, out)| {
             let lo = blk * CHUNK;
             let mut e = extra.partition_point(|&(o, _)| (o as usize) < lo);

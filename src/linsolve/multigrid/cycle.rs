@@ -5,6 +5,7 @@
 use super::coarse::DenseCholesky;
 use super::smoother::Chebyshev;
 use crate::linsolve::{RowProducts, SlicedMatrix};
+use crate::pieces;
 use rayon::prelude::*;
 
 const CHUNK: usize = 512;
@@ -121,6 +122,7 @@ pub fn restrict(
             .par_chunks_mut(CHUNK)
             .zip(xc.par_chunks_mut(CHUNK))
             .enumerate()
+            .with_max_len(pieces::chunks(CHUNK))
             .for_each(|(blk, (bcc, xcc))| {
                 let lo = blk * CHUNK;
                 r.rows_dot(lo, res, bcc);
@@ -135,6 +137,7 @@ pub fn add_prolongation(p: &SlicedMatrix, xc: &[f64], x: &mut [f64], scratch: &m
     x.par_chunks_mut(CHUNK)
         .zip(scratch.par_chunks_mut(CHUNK))
         .enumerate()
+        .with_max_len(pieces::chunks(CHUNK))
         .for_each(|(blk, (c, pc))| {
             p.rows_dot(blk * CHUNK, xc, pc);
             for (xk, pk) in c.iter_mut().zip(pc.iter()) {

@@ -7,6 +7,7 @@ use super::aggregate::NONE;
 use super::assemble::{Pieces, assemble};
 use super::strength::is_strong;
 use crate::linsolve::{SlicedMatrix, SparseRows};
+use crate::pieces;
 use rayon::prelude::*;
 
 /// Rows per task of the parallel per-row passes.
@@ -35,6 +36,7 @@ pub fn smoothed_prolongator(
     let rho = filtered
         .par_chunks_mut(CHUNK)
         .enumerate()
+        .with_max_len(pieces::chunks(CHUNK))
         .map(|(blk, fc)| {
             let mut rho: f64 = 0.0;
             for (k, f) in fc.iter_mut().enumerate() {

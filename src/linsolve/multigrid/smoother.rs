@@ -6,6 +6,7 @@
 
 use crate::linsolve::reduce::{BLOCK, block_dot, total};
 use crate::linsolve::{RowProducts, SparseRows};
+use crate::pieces;
 use rayon::prelude::*;
 
 /// Rows per task.
@@ -121,6 +122,7 @@ impl Chebyshev {
                 .zip(self.d.par_chunks_mut(CHUNK))
                 .zip(b.par_chunks(CHUNK).zip(inv.par_chunks(CHUNK)))
                 .enumerate()
+                .with_max_len(pieces::chunks(CHUNK))
                 .for_each(|(blk, ((rc, dc), (bc, ic)))| {
                     if !zero {
                         a.rows_dot(blk * CHUNK, xr, rc);
@@ -143,6 +145,7 @@ impl Chebyshev {
                 .zip(self.res.par_chunks_mut(CHUNK))
                 .zip(self.d2.par_chunks_mut(CHUNK))
                 .enumerate()
+                .with_max_len(pieces::chunks(CHUNK))
                 .for_each(|(blk, ((xc, rc), d2c))| {
                     // A d into d2 first, then d2 is overwritten row by row
                     a.rows_dot(blk * CHUNK, d, d2c);
@@ -191,6 +194,7 @@ impl Chebyshev {
             self.res
                 .par_chunks_mut(CHUNK)
                 .enumerate()
+                .with_max_len(pieces::chunks(CHUNK))
                 .for_each(|(blk, rc)| a.rows_dot(blk * CHUNK, xr, rc));
         }
         let ax = &self.res;
@@ -217,10 +221,12 @@ fn last_pass(
         None => x
             .par_chunks_mut(CHUNK)
             .enumerate()
+            .with_max_len(pieces::chunks(CHUNK))
             .for_each(|(blk, xc)| rows(blk * CHUNK, xc)),
         Some(partial) => x
             .par_chunks_mut(BLOCK)
             .enumerate()
+            .with_max_len(pieces::chunks(CHUNK))
             .map(|(blk, xc)| {
                 let lo = blk * BLOCK;
                 rows(lo, xc);
