@@ -369,7 +369,7 @@ fn main() -> ExitCode {
                     let summary = mps::bench::summarise(&rows);
                     let split_of: Vec<&mps::bench::BenchResult> = if repeat > 1 {
                         println!(
-                            "median of {repeat} rounds (min-max), us per particle-step; speed-up: the rounds' own ratios to {} thread(s)",
+                            "median of {repeat} rounds (min-max), us per particle-step; speed-up: each round's time on {} thread(s) over its time on the count",
                             rows.iter().map(|r| r.threads).min().unwrap_or(1)
                         );
                         println!(
