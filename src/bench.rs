@@ -29,6 +29,13 @@ pub struct BenchResult {
     pub multigrid: crate::linsolve::SaTiming,
 }
 
+impl BenchResult {
+    /// CPU microseconds per particle-step (all threads).
+    pub fn cpu_us_per_particle_step(&self) -> f64 {
+        1e6 * self.cpu_s / (self.particles as f64 * self.steps.max(1) as f64)
+    }
+}
+
 /// CPU time (user + system) of the whole process so far, in seconds.
 pub fn process_cpu_seconds() -> f64 {
     // SAFETY: getrusage only writes the struct it is given.
@@ -167,7 +174,6 @@ pub fn summarise(runs: &[BenchResult]) -> Vec<ThreadSummary> {
             counts.push(r.threads);
         }
     }
-    let cpu_us = |r: &BenchResult| 1e6 * r.cpu_s / (r.particles as f64 * r.steps.max(1) as f64);
     counts
         .into_iter()
         .map(|threads| {
@@ -175,7 +181,10 @@ pub fn summarise(runs: &[BenchResult]) -> Vec<ThreadSummary> {
                 .filter(|&k| runs[k].threads == threads)
                 .collect();
             let us: Vec<f64> = mine.iter().map(|&k| runs[k].us_per_particle_step).collect();
-            let cpu: Vec<f64> = mine.iter().map(|&k| cpu_us(&runs[k])).collect();
+            let cpu: Vec<f64> = mine
+                .iter()
+                .map(|&k| runs[k].cpu_us_per_particle_step())
+                .collect();
             let ratios: Vec<f64> = mine
                 .iter()
                 .filter_map(|&k| {

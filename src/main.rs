@@ -361,7 +361,7 @@ fn main() -> ExitCode {
                     r.ppe_iterations_mean,
                     r.ppe_iterations_max,
                     r.cpu_s,
-                    1e6 * r.cpu_s / (r.particles as f64 * r.steps.max(1) as f64)
+                    r.cpu_us_per_particle_step()
                 );
             };
             match mps::bench::bench(&c, &threads, repeat as usize, row) {

@@ -83,18 +83,10 @@ impl Chebyshev {
         a: &impl RowProducts,
         b: &[f64],
         x: &mut [f64],
-        partial: Option<&mut Vec<f64>>,
+        mut partial: Option<&mut Vec<f64>>,
     ) -> Option<f64> {
-        match partial {
-            Some(partial) => {
-                self.smooth_with(a, b, x, false, Some(&mut *partial));
-                Some(total(partial))
-            }
-            None => {
-                self.smooth_with(a, b, x, false, None);
-                None
-            }
-        }
+        self.smooth_with(a, b, x, false, partial.as_deref_mut());
+        partial.map(|p| total(p))
     }
 
     fn smooth_with(
@@ -226,7 +218,7 @@ fn last_pass(
         Some(partial) => x
             .par_chunks_mut(BLOCK)
             .enumerate()
-            .with_max_len(pieces::chunks(CHUNK))
+            .with_max_len(pieces::chunks(BLOCK))
             .map(|(blk, xc)| {
                 let lo = blk * BLOCK;
                 rows(lo, xc);
