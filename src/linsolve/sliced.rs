@@ -1,9 +1,8 @@
 //! The matrix of a solve in sliced ELLPACK form (SELL-4) for its products with vectors: the
 //! rows in slices of four, each slice padded to its longest row and stored entry by entry
-//! across its four rows, so one pass multiplies four rows at once (four independent sums, and
-//! with AVX2 one gather of the four x entries; with AVX-512 two slices side by side, one
-//! gather of eight). Each row is summed in column order from zero, its padding (zeros) last:
-//! the sums of the CSR product, to the last bit, on every path.
+//! across its four rows, so one pass multiplies four rows at once (four independent sums, with
+//! AVX2 in one vector). Each row is summed in column order from zero, its padding (zeros)
+//! last: the sums of the CSR product, to the last bit, on every path.
 //!
 //! The pressure matrix is assembled straight into this form (its only form); each row's length
 //! is kept, so the multigrid set-up reads its rows too ([`SparseRows`]). The multigrid's P, R
@@ -461,19 +460,9 @@ impl RowProducts for SlicedMatrix {
 /// the last perhaps cut short). Every column is below `x.len()` (checked by the caller).
 fn slices_dot(bounds: &[usize], col: &[u32], val: &[Entry], x: &[f64], out: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx512f")
-        && std::arch::is_x86_feature_detected!("avx2")
-        && x.len() <= i32::MAX as usize
-    {
-        // SAFETY: AVX-512F and AVX2 are present (its last odd slice takes the AVX2 loop); the
-        // rest as for AVX2 below.
-        unsafe { slices_dot_avx512(bounds, col, val, x, out) };
-        return;
-    }
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && x.len() <= i32::MAX as usize {
-        // SAFETY: AVX2 is present; every column indexes x (the caller checked x against
-        // the largest column) and fits an i32; slices hold whole passes of SLICE entries.
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: AVX2 is present; every column indexes x (checked by the caller); slices
+        // hold whole passes of SLICE entries.
         unsafe { slices_dot_avx2(bounds, col, val, x, out) };
         return;
     }
@@ -501,13 +490,17 @@ fn slices_dot_scalar(bounds: &[usize], col: &[u32], val: &[Entry], x: &[f64], ou
     }
 }
 
-/// [`slices_dot`] with AVX2: one gather of the four x entries a pass, the four entries widened
-/// to double precision, then a product and a sum per lane (not fused: the bits of the scalar
-/// loop).
+/// [`slices_dot`] with AVX2: a pass's four x entries read by four scalar loads (their columns
+/// two at a time) into one vector, the four entries widened to double precision, then a
+/// product and a sum per lane (not fused: the bits of the scalar loop); two passes a turn.
+///
+/// Not a gather: on this machine's CPU (AMD EPYC, Zen 3) `vgatherdpd` made the dam-break
+/// product 1.45 times slower (BENCHMARKS.md, stop 38), and Intel's microcode against Gather
+/// Data Sampling slows it on those CPUs too.
 ///
 /// # Safety
-/// The CPU has AVX2; every `col` entry of the slices is below `x.len()` <= `i32::MAX`; each
-/// slice's entries are a whole number of passes of [`SLICE`].
+/// The CPU has AVX2; every `col` entry of the slices is below `x.len()`; each slice's
+/// entries are a whole number of passes of [`SLICE`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn slices_dot_avx2(
@@ -518,20 +511,40 @@ unsafe fn slices_dot_avx2(
     out: &mut [f64],
 ) {
     use std::arch::x86_64::*;
+    let (cp, vp, xp) = (col.as_ptr(), val.as_ptr(), x.as_ptr());
+    // x at the four columns from `c` on
+    // SAFETY (of the callers): c..c + 4 lies within col, and its columns index x
+    let x4 = |c: *const u32| unsafe {
+        let lo = (c as *const u64).read_unaligned();
+        let hi = (c.add(2) as *const u64).read_unaligned();
+        let x01 = _mm_loadh_pd(
+            _mm_load_sd(xp.add(lo as u32 as usize)),
+            xp.add((lo >> 32) as usize),
+        );
+        let x23 = _mm_loadh_pd(
+            _mm_load_sd(xp.add(hi as u32 as usize)),
+            xp.add((hi >> 32) as usize),
+        );
+        _mm256_set_m128d(x23, x01)
+    };
+    // the four entries from `q` on, widened
+    // SAFETY (of the callers): q..q + 4 lies within val
+    let v4 = |q: usize| unsafe { _mm256_cvtps_pd(_mm_loadu_ps(vp.add(q))) };
     for (s, o) in bounds.windows(2).zip(out.chunks_mut(SLICE)) {
         let (lo, hi) = (s[0], s[1]);
         assert!(hi <= col.len() && hi <= val.len() && (hi - lo).is_multiple_of(SLICE));
         let mut acc = _mm256_setzero_pd();
         let mut q = lo;
-        while q < hi {
-            // SAFETY: q..q + 4 lies within col and val (asserted); the columns index x
-            let (v, xv) = unsafe {
-                let idx = _mm_loadu_si128(col.as_ptr().add(q) as *const __m128i);
-                let v = _mm256_cvtps_pd(_mm_loadu_ps(val.as_ptr().add(q)));
-                (v, _mm256_i32gather_pd::<8>(x.as_ptr(), idx))
-            };
-            acc = _mm256_add_pd(acc, _mm256_mul_pd(v, xv));
-            q += SLICE;
+        // SAFETY: q + 8 <= hi, within col and val (asserted); the columns index x
+        while q + 2 * SLICE <= hi {
+            let m0 = _mm256_mul_pd(v4(q), x4(unsafe { cp.add(q) }));
+            let m1 = _mm256_mul_pd(v4(q + SLICE), x4(unsafe { cp.add(q + SLICE) }));
+            acc = _mm256_add_pd(_mm256_add_pd(acc, m0), m1);
+            q += 2 * SLICE;
+        }
+        if q < hi {
+            // SAFETY: q + 4 == hi
+            acc = _mm256_add_pd(acc, _mm256_mul_pd(v4(q), x4(unsafe { cp.add(q) })));
         }
         if o.len() == SLICE {
             // SAFETY: o holds four f64
@@ -542,91 +555,6 @@ unsafe fn slices_dot_avx2(
             unsafe { _mm256_storeu_pd(sum.as_mut_ptr(), acc) };
             o.copy_from_slice(&sum[..o.len()]);
         }
-    }
-}
-
-/// [`slices_dot`] with AVX-512: two slices side by side, one gather of their eight x entries
-/// a pass while both have entries (the longer one's rest as in [`slices_dot_avx2`]); each lane
-/// is still one row's sum in column order, not fused: the same bits.
-///
-/// # Safety
-/// The CPU has AVX-512F and AVX2; otherwise as [`slices_dot_avx2`].
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn slices_dot_avx512(
-    bounds: &[usize],
-    col: &[u32],
-    val: &[Entry],
-    x: &[f64],
-    out: &mut [f64],
-) {
-    use std::arch::x86_64::*;
-    let xp = x.as_ptr();
-    let mut s = 0;
-    for o in out.chunks_mut(2 * SLICE) {
-        if o.len() <= SLICE {
-            // SAFETY: as the caller's
-            unsafe { slices_dot_avx2(&bounds[s..s + 2], col, val, x, o) };
-            break;
-        }
-        let (a0, a1, b1) = (bounds[s], bounds[s + 1], bounds[s + 2]);
-        assert!(
-            b1 <= col.len()
-                && b1 <= val.len()
-                && (a1 - a0).is_multiple_of(SLICE)
-                && (b1 - a1).is_multiple_of(SLICE)
-        );
-        let common = (a1 - a0).min(b1 - a1);
-        let mut acc = _mm512_setzero_pd();
-        let mut k = 0;
-        while k < common {
-            // SAFETY: a0 + k + 4 <= a1 and a1 + k + 4 <= b1 lie within col and val (asserted)
-            let (v, xv) = unsafe {
-                let ia = _mm_loadu_si128(col.as_ptr().add(a0 + k) as *const __m128i);
-                let ib = _mm_loadu_si128(col.as_ptr().add(a1 + k) as *const __m128i);
-                let idx = _mm256_set_m128i(ib, ia);
-                let va = _mm_loadu_ps(val.as_ptr().add(a0 + k));
-                let vb = _mm_loadu_ps(val.as_ptr().add(a1 + k));
-                let v = _mm512_cvtps_pd(_mm256_set_m128(vb, va));
-                (v, _mm512_i32gather_pd::<8>(idx, xp))
-            };
-            acc = _mm512_add_pd(acc, _mm512_mul_pd(v, xv));
-            k += SLICE;
-        }
-        // the longer slice's rest, one half of the sums
-        let mut lo = _mm512_castpd512_pd256(acc);
-        let mut hi = _mm512_extractf64x4_pd::<1>(acc);
-        let (rest, start, half) = if a1 - a0 > common {
-            (a1 - a0, a0, &mut lo)
-        } else {
-            (b1 - a1, a1, &mut hi)
-        };
-        while k < rest {
-            // SAFETY: start + k + 4 lies within its slice (asserted)
-            let (v, xv) = unsafe {
-                let idx = _mm_loadu_si128(col.as_ptr().add(start + k) as *const __m128i);
-                let v = _mm256_cvtps_pd(_mm_loadu_ps(val.as_ptr().add(start + k)));
-                (v, _mm256_i32gather_pd::<8>(xp, idx))
-            };
-            *half = _mm256_add_pd(*half, _mm256_mul_pd(v, xv));
-            k += SLICE;
-        }
-        if o.len() == 2 * SLICE {
-            // SAFETY: o holds eight f64
-            unsafe {
-                _mm256_storeu_pd(o.as_mut_ptr(), lo);
-                _mm256_storeu_pd(o.as_mut_ptr().add(SLICE), hi);
-            }
-        } else {
-            let mut sum = [0.0f64; 2 * SLICE];
-            // SAFETY: sum holds eight f64
-            unsafe {
-                _mm256_storeu_pd(sum.as_mut_ptr(), lo);
-                _mm256_storeu_pd(sum.as_mut_ptr().add(SLICE), hi);
-            }
-            o.copy_from_slice(&sum[..o.len()]);
-        }
-        s += 2;
     }
 }
 
@@ -803,14 +731,6 @@ mod tests {
                     // SAFETY: AVX2 is present; the columns index x; whole passes
                     unsafe { slices_dot_avx2(&s.slice_start, &s.col, &s.val, &x, &mut ys) };
                     assert!(same(&ys), "AVX2, {n} rows");
-                }
-                if std::arch::is_x86_feature_detected!("avx512f")
-                    && std::arch::is_x86_feature_detected!("avx2")
-                {
-                    ys.fill(f64::NAN);
-                    // SAFETY: AVX-512F and AVX2 are present; as above
-                    unsafe { slices_dot_avx512(&s.slice_start, &s.col, &s.val, &x, &mut ys) };
-                    assert!(same(&ys), "AVX-512, {n} rows");
                 }
             }
         }
