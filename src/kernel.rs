@@ -20,11 +20,69 @@ pub struct Kernel {
     pub kind: KernelKind,
     /// Effective radius re (m).
     pub re: f64,
+    /// The least listed distance (a [`Distance`] value) whose weight is not positive: see
+    /// [`Kernel::reaches`].
+    cut: f64,
 }
 
 impl Kernel {
     pub fn new(kind: KernelKind, re: f64) -> Self {
-        Self { kind, re }
+        let mut k = Self {
+            kind,
+            re,
+            cut: f64::INFINITY,
+        };
+        k.cut = k.least_unreached_distance();
+        k
+    }
+
+    /// Whether a listed distance r has a positive weight, `w(r) > 0`, by one comparison. Exact
+    /// for every distance a [`Distance`] holds: W as computed is non-increasing in r (each of
+    /// its rounded operations is monotonic), so the listed distances of positive weight are
+    /// those below the least one of weight zero.
+    #[inline(always)]
+    pub fn reaches(&self, r: f64) -> bool {
+        r < self.cut
+    }
+
+    /// W(r) / r^2 with one division (the gradient's, divergence's and shift's weight); zero for
+    /// r >= re, infinite at r = 0 for the modified kernel (as W / r^2 is).
+    #[inline(always)]
+    pub fn w_over_r2(&self, r: f64) -> f64 {
+        if r >= self.re {
+            return 0.0;
+        }
+        match self.kind {
+            // W = (re - d) / d with d = 0.85 r + 0.15 re
+            KernelKind::Modified => {
+                let d = 0.85 * r + 0.15 * self.re;
+                (self.re - d) / (d * r * r)
+            }
+            KernelKind::Standard => {
+                let c = r.max(1e-3 * self.re);
+                (self.re - c) / (c * r * r)
+            }
+        }
+    }
+
+    /// The least [`Distance`] value at or above re's neighbourhood whose weight is not positive.
+    fn least_unreached_distance(&self) -> f64 {
+        if !(self.re.is_finite() && self.re > 0.0) {
+            return self.re;
+        }
+        // the least Distance value not below re: its weight is zero
+        let mut c = self.re as Distance;
+        if f64::from(c) < self.re {
+            c = c.next_up();
+        }
+        loop {
+            let below = c.next_down();
+            if below > 0.0 && self.w(f64::from(below)) <= 0.0 {
+                c = below;
+            } else {
+                return f64::from(c);
+            }
+        }
     }
 
     /// W(r); zero for r >= re.
@@ -123,5 +181,47 @@ mod tests {
         assert_eq!(k.w(2.1), 0.0);
         assert!((k.w(0.0) - (1.0 / 0.15 - 1.0)).abs() < 1e-12);
         assert!(k.w(1.0) > k.w(2.0));
+    }
+
+    /// `reaches` is `w > 0` for every listed distance around the radius, both kernels, radii
+    /// that are and are not Distance values, and far inside the support.
+    #[test]
+    fn reaches_is_a_positive_weight_for_every_listed_distance() {
+        for kind in [KernelKind::Modified, KernelKind::Standard] {
+            for re in [2.1, 0.0105, 3.1 * 0.002, 1.0 / 3.0, 4.0, 1e-7] {
+                let k = Kernel::new(kind, re);
+                let mut r = (re as Distance).next_down().next_down();
+                for _ in 0..64 {
+                    r = r.next_down();
+                }
+                for _ in 0..160 {
+                    let x = f64::from(r);
+                    assert_eq!(k.reaches(x), k.w(x) > 0.0, "{kind:?} re {re} r {x}");
+                    r = r.next_up();
+                }
+                for x in [0.0, 0.3 * re, 0.9 * re] {
+                    let x = f64::from(x as Distance);
+                    assert!(k.reaches(x) && k.w(x) > 0.0);
+                }
+            }
+        }
+    }
+
+    /// W / r^2 by one division equals W(r) / r^2 to round-off, zero beyond the radius.
+    #[test]
+    fn the_weight_over_r2_is_the_weight_divided() {
+        for kind in [KernelKind::Modified, KernelKind::Standard] {
+            let k = Kernel::new(kind, 2.1);
+            for i in 1..400 {
+                let r = i as f64 * 0.006;
+                let (a, b) = (k.w_over_r2(r), k.w(r) / (r * r));
+                assert!(
+                    (a - b).abs() <= 1e-13 * (1.0 + b.abs()),
+                    "{kind:?} {r}: {a} {b}"
+                );
+            }
+            assert_eq!(k.w_over_r2(2.1), 0.0);
+            assert_eq!(k.w_over_r2(3.0), 0.0);
+        }
     }
 }

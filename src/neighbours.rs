@@ -3,7 +3,8 @@
 //! Cells are at least the search radius wide, so the 3^D cells around a particle's own cell hold
 //! all its neighbours. Coordinates outside the grid are clamped to the border cells; clamping
 //! never separates two points by more than one cell, so the search stays exact for stray
-//! particles too.
+//! particles too. The candidates of a run of cells are tested four at a time where the CPU has
+//! AVX2 (the same pairs and bits as one at a time).
 
 use crate::dim::Vector;
 use crate::rows::RowBuilder;
@@ -32,7 +33,8 @@ pub struct NeighbourList {
     sorted: Vec<u32>,
     /// The counting sort's counts (parts x cells).
     counts: Vec<u32>,
-    /// `sorted_pos[k]` = the position of particle `sorted[k]`, a flat `[f64; D]` per entry.
+    /// The positions in cell order, axis by axis: `sorted_pos[k * n + s]` is axis k of
+    /// particle `sorted[s]` (a run of cells is D contiguous slices, read four at a time).
     sorted_pos: Vec<f64>,
     /// Per cell: whether it holds a source particle of [`NeighbourList::rebuild_near`].
     cell_has_source: Vec<bool>,
@@ -52,6 +54,16 @@ impl NeighbourList {
     #[inline(always)]
     pub fn range(&self, i: usize) -> std::ops::Range<usize> {
         self.start[i]..self.start[i + 1]
+    }
+
+    /// The neighbours of particle i with their distances, `(j, r_ij)`, in the listed order.
+    #[inline(always)]
+    pub fn of(&self, i: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let q = self.range(i);
+        self.j[q.clone()]
+            .iter()
+            .zip(&self.r[q])
+            .map(|(&j, &r)| (j as usize, f64::from(r)))
     }
 
     /// The distance of listed pair `q` (an index of `range`).
@@ -136,16 +148,22 @@ impl NeighbourList {
         // the positions in cell order: each run of cells below is one contiguous slice
         let sorted = &self.sorted;
         self.sorted_pos.resize(n * D, 0.0);
-        self.sorted_pos
-            .par_chunks_exact_mut(D)
-            .zip(sorted.par_iter())
-            .with_min_len(4096)
-            .for_each(|(x, &i)| x.copy_from_slice(&pos[i as usize]));
+        if n > 0 {
+            self.sorted_pos
+                .par_chunks_exact_mut(n)
+                .enumerate()
+                .for_each(|(k, axis)| {
+                    for (x, &i) in axis.iter_mut().zip(sorted) {
+                        *x = pos[i as usize][k];
+                    }
+                });
+        }
         // search, row by row in parallel, each particle's neighbours in ascending index order
         let r2max = self.radius * self.radius;
         let (cell_of, cell_start, sorted) = (&self.cell_of, &self.cell_start, &self.sorted);
         let sorted_pos = &self.sorted_pos;
         let has_source = &self.cell_has_source;
+        let simd = simd_available();
         self.rows.build_with(
             n,
             |d2, i, js, rs| {
@@ -167,8 +185,8 @@ impl NeighbourList {
                 d2.clear();
                 grid.for_each_adjacent_run(cell_of[i] as usize, |lo, hi| {
                     let (a, b) = (cell_start[lo] as usize, cell_start[hi + 1] as usize);
-                    let near = sorted_pos[a * D..b * D].chunks_exact(D);
-                    keep_within(r2max, i as u32, pi, &sorted[a..b], near, js, d2);
+                    let near = std::array::from_fn(|k| &sorted_pos[k * n + a..k * n + b]);
+                    keep_within(r2max, i as u32, pi, &sorted[a..b], near, js, d2, simd);
                 });
                 // the squared distances kept become distances, rounded once
                 rs.extend(d2.iter().map(|&r2| r2.sqrt() as Distance));
@@ -274,35 +292,62 @@ struct SharedSlots(*mut u32);
 // SAFETY: the parts write disjoint slots (see `sort_by_cell`).
 unsafe impl Sync for SharedSlots {}
 
+/// Whether [`keep_within`] may take four candidates at a time (AVX2).
+fn simd_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// Append to `js` the candidates closer than `sqrt(r2max)` to `pi` (other than `i` itself) and
-/// to `rs` their squared distances. Branch-free: every candidate is written at the end and
-/// kept by advancing the lengths, so an unpredictable hit costs no misprediction.
+/// to `rs` their squared distances; `near[k][s]` is axis k of candidate s. Branch-free: every
+/// candidate is written at the end and kept by advancing the lengths, so an unpredictable hit
+/// costs no misprediction; with `simd` (AVX2 present) four candidates a turn, kept ones packed
+/// by a permutation. Either way the same pairs and the same bits (no fused multiply-add).
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn keep_within<'a, const D: usize>(
+fn keep_within<const D: usize>(
     r2max: f64,
     i: u32,
     pi: &Vector<D>,
     candidates: &[u32],
-    near: impl Iterator<Item = &'a [f64]>,
+    near: [&[f64]; D],
     js: &mut Vec<u32>,
     rs: &mut Vec<f64>,
+    simd: bool,
 ) {
-    js.reserve(candidates.len());
-    rs.reserve(candidates.len());
+    let len = candidates.len();
+    assert!(near.iter().all(|x| x.len() == len));
+    js.reserve(len);
+    rs.reserve(len);
     let (j0, r0) = (js.len(), rs.len());
-    let mut kept = 0;
-    let (jp, rp) = (js.as_mut_ptr(), rs.as_mut_ptr());
-    for (&jj, pj) in candidates.iter().zip(near) {
+    // SAFETY: both vectors hold at least `len` slots past their lengths (reserved above)
+    let (jp, rp) = unsafe { (js.as_mut_ptr().add(j0), rs.as_mut_ptr().add(r0)) };
+    let (mut from, mut kept) = (0, 0);
+    #[cfg(target_arch = "x86_64")]
+    if simd {
+        // SAFETY: AVX2 is present (`simd`); `near` holds `len` coordinates an axis; `len`
+        // slots past `jp` and `rp`
+        (from, kept) = unsafe { keep_within_avx2(r2max, i, pi, candidates, &near, jp, rp) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = simd;
+    for s in from..len {
         let mut d2 = 0.0;
         for k in 0..D {
-            let d = pj[k] - pi[k];
+            let d = near[k][s] - pi[k];
             d2 += d * d;
         }
-        // SAFETY: both vectors hold at least `candidates.len()` slots past their length
-        // (reserved above) and `kept` grows by at most one per candidate.
+        let jj = candidates[s];
+        // SAFETY: `kept <= s < len`, within the slots reserved
         unsafe {
-            jp.add(j0 + kept).write(jj);
-            rp.add(r0 + kept).write(d2);
+            jp.add(kept).write(jj);
+            rp.add(kept).write(d2);
         }
         kept += usize::from(d2 < r2max && jj != i);
     }
@@ -311,6 +356,84 @@ fn keep_within<'a, const D: usize>(
         js.set_len(j0 + kept);
         rs.set_len(r0 + kept);
     }
+}
+
+/// The lanes a 4-bit mask keeps, packed to the front: as 32-bit lanes of four u32 (`pairs`
+/// false) or of four f64 (`pairs` true, two lanes each). The lanes past the kept ones are
+/// written and overwritten by the next turn.
+const fn packing(pairs: bool) -> [[i32; 8]; 16] {
+    let mut t = [[0i32; 8]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let (mut slot, mut lane) = (0usize, 0i32);
+        while lane < 4 {
+            if (m >> lane) & 1 == 1 {
+                if pairs {
+                    t[m][2 * slot] = 2 * lane;
+                    t[m][2 * slot + 1] = 2 * lane + 1;
+                } else {
+                    t[m][slot] = lane;
+                }
+                slot += 1;
+            }
+            lane += 1;
+        }
+        m += 1;
+    }
+    t
+}
+
+static PACK_U32: [[i32; 8]; 16] = packing(false);
+static PACK_F64: [[i32; 8]; 16] = packing(true);
+
+/// [`keep_within`] four candidates a turn: the squared distances as the scalar loop computes
+/// them (multiply, then add, axis by axis), the kept pairs packed by a permutation and
+/// stored four at a time. Returns the candidates taken (a multiple of four) and the pairs kept.
+///
+/// # Safety
+/// The CPU has AVX2; every `near[k]` holds `candidates.len()` values; `jp` and `rp` have
+/// `candidates.len()` writable slots.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn keep_within_avx2<const D: usize>(
+    r2max: f64,
+    i: u32,
+    pi: &Vector<D>,
+    candidates: &[u32],
+    near: &[&[f64]; D],
+    jp: *mut u32,
+    rp: *mut f64,
+) -> (usize, usize) {
+    use std::arch::x86_64::*;
+    let len = candidates.len();
+    let r2 = _mm256_set1_pd(r2max);
+    let me = _mm_set1_epi32(i as i32);
+    let centre: [__m256d; D] = std::array::from_fn(|k| _mm256_set1_pd(pi[k]));
+    let (mut s, mut kept) = (0, 0);
+    while s + 4 <= len {
+        // SAFETY (this block): `s + 4 <= len` values are read from each slice; the stores
+        // write four slots from `kept <= s`, so below `len`
+        unsafe {
+            let mut d2 = _mm256_setzero_pd();
+            for k in 0..D {
+                let d = _mm256_sub_pd(_mm256_loadu_pd(near[k].as_ptr().add(s)), centre[k]);
+                d2 = _mm256_add_pd(d2, _mm256_mul_pd(d, d));
+            }
+            let j4 = _mm_loadu_si128(candidates.as_ptr().add(s).cast());
+            let within = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, r2));
+            let own = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(j4, me)));
+            let m = (within & !own & 0xF) as usize;
+            let dj = _mm256_loadu_si256(PACK_U32[m].as_ptr().cast());
+            let dr = _mm256_loadu_si256(PACK_F64[m].as_ptr().cast());
+            let js = _mm256_permutevar8x32_epi32(_mm256_castsi128_si256(j4), dj);
+            let rs = _mm256_permutevar8x32_ps(_mm256_castpd_ps(d2), dr);
+            _mm_storeu_si128(jp.add(kept).cast(), _mm256_castsi256_si128(js));
+            _mm256_storeu_pd(rp.add(kept), _mm256_castps_pd(rs));
+            kept += m.count_ones() as usize;
+        }
+        s += 4;
+    }
+    (s, kept)
 }
 
 /// Insertion sort of a short neighbour segment by index, keeping distances aligned.
@@ -455,6 +578,45 @@ impl<const D: usize> Grid<D> {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    /// Four candidates a turn keep the pairs the scalar loop keeps, in its order, with its bits:
+    /// every length 0..40 (whole turns and tails), candidates at, inside and beyond the radius,
+    /// the particle itself among them, and a NaN coordinate (never kept).
+    #[test]
+    fn four_at_a_time_keep_what_one_at_a_time_keeps() {
+        if !simd_available() {
+            return;
+        }
+        let r2max = 0.25f64;
+        let pi = [0.1, -0.2, 0.3];
+        for len in 0..40usize {
+            let cand: Vec<u32> = (0..len as u32).map(|c| (c * 7919) % 97).collect();
+            let near: [Vec<f64>; 3] = std::array::from_fn(|k| {
+                (0..len)
+                    .map(|s| match (s + k) % 9 {
+                        0 => pi[k] + 0.5,
+                        4 if k == 1 => f64::NAN,
+                        _ => pi[k] + ((s * 31 + k * 17) % 23) as f64 * 0.04 - 0.44,
+                    })
+                    .collect()
+            });
+            let near = [&near[0][..], &near[1][..], &near[2][..]];
+            let me = cand.get(len / 2).copied().unwrap_or(0);
+            let (mut j1, mut r1, mut j4, mut r4) = (vec![5], vec![0.5], vec![5], vec![0.5]);
+            keep_within(r2max, me, &pi, &cand, near, &mut j1, &mut r1, false);
+            keep_within(r2max, me, &pi, &cand, near, &mut j4, &mut r4, true);
+            assert_eq!(j1, j4, "{len} candidates");
+            let bits = |r: &[f64]| r.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&r1), bits(&r4), "{len} candidates");
+            assert!(r1.iter().skip(1).all(|&d2| d2 < r2max));
+            if len > 8 {
+                assert!(
+                    j1.len() > 1 && j1.len() < len,
+                    "{len}: a mix kept and dropped"
+                );
+            }
+        }
+    }
 
     fn brute<const D: usize>(pos: &[Vector<D>], radius: f64) -> Vec<Vec<u32>> {
         (0..pos.len())

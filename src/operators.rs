@@ -50,7 +50,7 @@ impl<const D: usize> Operators<D> {
     /// Number density n_i (Eq. 8).
     #[inline]
     pub fn number_density(&self, nb: &NeighbourList, i: usize) -> f64 {
-        nb.range(i).fold(0.0, |s, p| s + self.small.w(nb.dist(p)))
+        nb.of(i).fold(0.0, |s, (_, r)| s + self.small.w(r))
     }
 
     /// Divergence of a vector field (Eq. 5).
@@ -76,16 +76,13 @@ impl<const D: usize> Operators<D> {
         include: impl Fn(usize) -> bool,
     ) -> f64 {
         let mut s = 0.0;
-        for p in nb.range(i) {
-            let w = self.small.w(nb.dist(p));
-            let j = nb.j[p] as usize;
-            if w == 0.0 || !include(j) {
+        for (j, r) in nb.of(i) {
+            if !self.small.reaches(r) || !include(j) {
                 continue;
             }
-            let r = nb.dist(p);
             let rij = dim::sub(&pos[j], &pos[i]);
             let dv = dim::sub(&v[j], &v[i]);
-            s += dim::dot(&dv, &rij) / (r * r) * w;
+            s += dim::dot(&dv, &rij) * self.small.w_over_r2(r);
         }
         s * D as f64 / self.n0()
     }
@@ -94,12 +91,11 @@ impl<const D: usize> Operators<D> {
     #[inline]
     pub fn laplacian_vector(&self, nb: &NeighbourList, v: &[Vector<D>], i: usize) -> Vector<D> {
         let mut s = [0.0; D];
-        for p in nb.range(i) {
-            let w = self.lap.w(nb.dist(p));
+        for (j, r) in nb.of(i) {
+            let w = self.lap.w(r);
             if w == 0.0 {
                 continue;
             }
-            let j = nb.j[p] as usize;
             dim::axpy(&mut s, w, &dim::sub(&v[j], &v[i]));
         }
         dim::scale(&s, self.lap_coefficient())
@@ -109,9 +105,8 @@ impl<const D: usize> Operators<D> {
     #[inline]
     pub fn laplacian_scalar(&self, nb: &NeighbourList, f: &[f64], i: usize) -> f64 {
         let mut s = 0.0;
-        for p in nb.range(i) {
-            let j = nb.j[p] as usize;
-            s += self.lap.w(nb.dist(p)) * (f[j] - f[i]);
+        for (j, r) in nb.of(i) {
+            s += self.lap.w(r) * (f[j] - f[i]);
         }
         s * self.lap_coefficient()
     }
@@ -120,14 +115,13 @@ impl<const D: usize> Operators<D> {
     #[inline]
     pub fn surface_vector(&self, nb: &NeighbourList, pos: &[Vector<D>], i: usize) -> Vector<D> {
         let mut f = [0.0; D];
-        for p in nb.range(i) {
-            let w = self.small.w(nb.dist(p));
+        for (j, r) in nb.of(i) {
+            let w = self.small.w(r);
             if w == 0.0 {
                 continue;
             }
-            let j = nb.j[p] as usize;
             let d = dim::sub(&pos[i], &pos[j]);
-            dim::axpy(&mut f, w / nb.dist(p), &d);
+            dim::axpy(&mut f, w / r, &d);
         }
         dim::scale(&f, D as f64 / self.n0())
     }
@@ -145,19 +139,17 @@ impl<const D: usize> Operators<D> {
     ) -> Matrix<D> {
         let mut g = [[0.0; D]; D];
         let mut mat = [[0.0; D]; D];
-        for q in nb.range(i) {
-            let j = nb.j[q] as usize;
-            let w = self.small.w(nb.dist(q));
-            if w == 0.0 || kind[j] != Kind::Fluid {
+        for (j, r) in nb.of(i) {
+            if !self.small.reaches(r) || kind[j] != Kind::Fluid {
                 continue;
             }
             let rij = dim::sub(&pos[j], &pos[i]);
-            let r2 = nb.dist(q) * nb.dist(q);
+            let wr2 = self.small.w_over_r2(r);
             let dv = dim::sub(&vel[j], &vel[i]);
             for a in 0..D {
                 for b in 0..D {
-                    g[a][b] += w * dv[a] * rij[b] / r2;
-                    mat[a][b] += w * rij[a] * rij[b] / r2;
+                    g[a][b] += wr2 * dv[a] * rij[b];
+                    mat[a][b] += wr2 * rij[a] * rij[b];
                 }
             }
         }

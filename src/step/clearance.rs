@@ -46,8 +46,7 @@ pub fn keep_clear<const D: usize>(
             }
             // the nearest wall particle (the first of equals, in the list's order)
             let mut nearest: Option<(usize, f64)> = None;
-            for q in nb.range(i) {
-                let j = nb.j[q] as usize;
+            for (j, _) in nb.of(i) {
                 if pr.kind[j] != Kind::Wall {
                     continue;
                 }

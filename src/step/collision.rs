@@ -35,12 +35,10 @@ pub fn collide<const D: usize>(
                 return 0;
             }
             let mut hits = 0;
-            for q in nb.range(i) {
-                let r = nb.dist(q);
+            for (j, r) in nb.of(i) {
                 if r >= dist || r <= 0.0 {
                     continue;
                 }
-                let j = nb.j[q] as usize;
                 let n = dim::scale(&dim::sub(&pos[j], &pos[i]), 1.0 / r);
                 let vn = dim::dot(&dim::sub(&vi, &vel[j]), &n);
                 if vn > 0.0 {

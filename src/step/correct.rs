@@ -24,9 +24,8 @@ pub fn pressure_gradient<const D: usize>(
         (GradientKind::Symmetric, _) => 0.0,
         (GradientKind::Koshizuka, _) | (GradientKind::Corrected, GradientReference::Minimum) => {
             let mut m = pi;
-            for q in nb.range(i) {
-                let j = nb.j[q] as usize;
-                if ops.small.w(nb.dist(q)) > 0.0 && p.carrier[j] {
+            for (j, r) in nb.of(i) {
+                if ops.small.reaches(r) && p.carrier[j] {
                     m = m.min(p.pressure[j]);
                 }
             }
@@ -36,23 +35,21 @@ pub fn pressure_gradient<const D: usize>(
     };
     let mut g = [0.0; D];
     let mut mat = [[0.0; D]; D];
-    for q in nb.range(i) {
-        let w = ops.small.w(nb.dist(q));
-        let j = nb.j[q] as usize;
-        if w == 0.0 || !p.carrier[j] {
+    for (j, r) in nb.of(i) {
+        if !ops.small.reaches(r) || !p.carrier[j] {
             continue;
         }
-        let r = nb.dist(q);
+        let wr2 = ops.small.w_over_r2(r);
         let rij = dim::sub(&p.pos[j], &p.pos[i]);
         let dp = match kind {
             GradientKind::Symmetric => p.pressure[j] + pi,
             _ => p.pressure[j] - p_ref,
         };
-        dim::axpy(&mut g, dp * w / (r * r), &rij);
+        dim::axpy(&mut g, dp * wr2, &rij);
         if kind == GradientKind::Corrected {
             for a in 0..D {
                 for b in 0..D {
-                    mat[a][b] += w * rij[a] * rij[b] / (r * r);
+                    mat[a][b] += wr2 * rij[a] * rij[b];
                 }
             }
         }

@@ -198,10 +198,9 @@ impl PressureSystem {
             *c = match (kind[i], wall) {
                 (Kind::Fluid, _) => true,
                 (k, WallPressure::Solved) => k == Kind::Wall,
-                (_, WallPressure::Extrapolated) => nb.range(i).any(|q| {
-                    let j = nb.j[q] as usize;
-                    ops.lap.w(nb.dist(q)) > 0.0 && kind[j] == Kind::Fluid
-                }),
+                (_, WallPressure::Extrapolated) => nb
+                    .of(i)
+                    .any(|(j, r)| ops.lap.reaches(r) && kind[j] == Kind::Fluid),
             };
         });
         if wall == WallPressure::Extrapolated {
@@ -262,9 +261,8 @@ impl PressureSystem {
                 };
                 let mut diag_slot = None;
                 let mut anchor = false;
-                for q in nb.range(i) {
-                    let w = ops.lap.w(nb.dist(q));
-                    let j = nb.j[q] as usize;
+                for (j, r) in nb.of(i) {
+                    let w = ops.lap.w(r);
                     if w == 0.0 || !p.carrier[j] {
                         continue;
                     }
@@ -355,9 +353,8 @@ impl PressureSystem {
                         let lets_go =
                             separate && gn * gn < 0.25 * dim::dot(&inp.gravity, &inp.gravity);
                         let mut s = 0.0;
-                        for q in nb.range(i) {
-                            let j = nb.j[q] as usize;
-                            let w = ops.lap.w(nb.dist(q));
+                        for (j, r) in nb.of(i) {
+                            let w = ops.lap.w(r);
                             if w == 0.0 || !p.carrier[j] {
                                 continue;
                             }
@@ -406,11 +403,9 @@ impl PressureSystem {
                     }
                     // the known pressures of the surface neighbours (a_ij P_j moved to the right)
                     if with_heads && anchored[u].load(Ordering::Relaxed) {
-                        for q in nb.range(i) {
-                            let j = nb.j[q] as usize;
-                            let w = ops.lap.w(nb.dist(q));
-                            if w > 0.0 && p.carrier[j] && unknown[j] == NONE {
-                                *b += coef * w * head[j];
+                        for (j, r) in nb.of(i) {
+                            if ops.lap.reaches(r) && p.carrier[j] && unknown[j] == NONE {
+                                *b += coef * ops.lap.w(r) * head[j];
                             }
                         }
                     }

@@ -45,17 +45,16 @@ pub fn shift<const D: usize>(
             }
             let mut grad_c = [0.0; D];
             let mut near_surface = pr.surface[i];
-            for q in nb.range(i) {
-                let w = ops.small.w(nb.dist(q));
-                if w == 0.0 {
+            let xi = pr.pos[i];
+            for (j, r) in nb.of(i) {
+                if !ops.small.reaches(r) {
                     continue;
                 }
-                let j = nb.j[q] as usize;
-                let r = nb.dist(q);
-                let rij = dim::sub(&pr.pos[j], &pr.pos[i]);
-                dim::axpy(&mut grad_c, w / (r * r), &rij);
+                let rij = dim::sub(&pr.pos[j], &xi);
+                dim::axpy(&mut grad_c, ops.small.w_over_r2(r), &rij);
+                // every term read (no short circuit): a surface neighbour is no branch
                 near_surface |=
-                    band_includes_neighbours && pr.surface[j] && pr.kind[j] == Kind::Fluid;
+                    band_includes_neighbours & pr.surface[j] & (pr.kind[j] == Kind::Fluid);
             }
             let grad_c = dim::scale(&grad_c, D as f64 / n0);
             let travel = dim::norm(&pr.vel[i]) * dt / l0;

@@ -37,9 +37,8 @@ pub fn smooth<const D: usize>(
         .for_each(|(i, out)| {
             let mut v = vel[i];
             if kind[i] == Kind::Fluid {
-                for q in nb.range(i) {
-                    let j = nb.j[q] as usize;
-                    let w = ops.small.w(nb.dist(q));
+                for (j, r) in nb.of(i) {
+                    let w = ops.small.w(r);
                     if kind[j] != Kind::Fluid || w <= 0.0 {
                         continue;
                     }
