@@ -292,11 +292,12 @@ struct SharedSlots(*mut u32);
 // SAFETY: the parts write disjoint slots (see `sort_by_cell`).
 unsafe impl Sync for SharedSlots {}
 
-/// Whether [`keep_within`] may take four candidates at a time (AVX2).
+/// Whether [`keep_within`] may take four candidates at a time (AVX2, and POPCNT for the count
+/// kept).
 fn simd_available() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx2")
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("popcnt")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -331,7 +332,7 @@ fn keep_within<const D: usize>(
     let (mut from, mut kept) = (0, 0);
     #[cfg(target_arch = "x86_64")]
     if simd {
-        // SAFETY: AVX2 is present (`simd`); `near` holds `len` coordinates an axis; `len`
+        // SAFETY: AVX2 and POPCNT are present (`simd`); `near` holds `len` coordinates an axis; `len`
         // slots past `jp` and `rp`
         (from, kept) = unsafe { keep_within_avx2(r2max, i, pi, candidates, &near, jp, rp) };
     }
@@ -391,10 +392,10 @@ static PACK_F64: [[i32; 8]; 16] = packing(true);
 /// stored four at a time. Returns the candidates taken (a multiple of four) and the pairs kept.
 ///
 /// # Safety
-/// The CPU has AVX2; every `near[k]` holds `candidates.len()` values; `jp` and `rp` have
+/// The CPU has AVX2 and POPCNT; every `near[k]` holds `candidates.len()` values; `jp` and `rp` have
 /// `candidates.len()` writable slots.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,popcnt")]
 unsafe fn keep_within_avx2<const D: usize>(
     r2max: f64,
     i: u32,
