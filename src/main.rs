@@ -67,7 +67,7 @@ enum Command {
     /// Run the validation cases and write a report (report.md, report.html, plots); the exit
     /// code is non-zero when a check fails.
     Validate {
-        /// Coarse resolutions and short runs (the default; about 15 minutes on 2 cores).
+        /// Coarse resolutions and short runs (the default; about a minute on 2 cores).
         #[arg(long, conflicts_with = "full")]
         quick: bool,
         /// The paper's resolutions and the 3D case (hours).

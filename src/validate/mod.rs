@@ -23,7 +23,7 @@ use std::time::Instant;
 /// Resolutions and lengths of the validation runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Level {
-    /// Coarse resolutions and short runs (about 15 minutes on 2 cores).
+    /// Coarse resolutions and short runs (about a minute on 2 cores).
     Quick,
     /// The paper's resolutions (hours), and the 3D case.
     Full,
