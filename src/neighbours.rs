@@ -7,6 +7,7 @@
 //! AVX2 (the same pairs and bits as one at a time).
 
 use crate::dim::Vector;
+use crate::pieces;
 use crate::rows::RowBuilder;
 use rayon::prelude::*;
 
@@ -153,9 +154,13 @@ impl NeighbourList {
                 .par_chunks_exact_mut(n)
                 .enumerate()
                 .for_each(|(k, axis)| {
-                    for (x, &i) in axis.iter_mut().zip(sorted) {
-                        *x = pos[i as usize][k];
-                    }
+                    axis.par_chunks_mut(pieces::PIECE)
+                        .zip(sorted.par_chunks(pieces::PIECE))
+                        .for_each(|(xs, is)| {
+                            for (x, &i) in xs.iter_mut().zip(is) {
+                                *x = pos[i as usize][k];
+                            }
+                        });
                 });
         }
         // search, row by row in parallel, each particle's neighbours in ascending index order
