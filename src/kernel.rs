@@ -65,7 +65,8 @@ impl Kernel {
         }
     }
 
-    /// The least [`Distance`] value at or above re's neighbourhood whose weight is not positive.
+    /// The least [`Distance`] value whose weight is not positive: from the least one not below
+    /// re (weight zero), down while the weight stays zero.
     fn least_unreached_distance(&self) -> f64 {
         if !(self.re.is_finite() && self.re > 0.0) {
             return self.re;

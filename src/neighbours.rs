@@ -313,7 +313,7 @@ fn simd_available() -> bool {
 /// Append to `js` the candidates closer than `sqrt(r2max)` to `pi` (other than `i` itself) and
 /// to `rs` their squared distances; `near[k][s]` is axis k of candidate s. Branch-free: every
 /// candidate is written at the end and kept by advancing the lengths, so an unpredictable hit
-/// costs no misprediction; with `simd` (AVX2 present) four candidates a turn, kept ones packed
+/// costs no misprediction; with `simd` ([`simd_available`]) four candidates a turn, kept ones packed
 /// by a permutation. Either way the same pairs and the same bits (no fused multiply-add).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
@@ -337,8 +337,8 @@ fn keep_within<const D: usize>(
     let (mut from, mut kept) = (0, 0);
     #[cfg(target_arch = "x86_64")]
     if simd {
-        // SAFETY: AVX2 and POPCNT are present (`simd`); `near` holds `len` coordinates an axis; `len`
-        // slots past `jp` and `rp`
+        // SAFETY: AVX2 and POPCNT are present (`simd`); `near` holds `len` coordinates an
+        // axis; `len` slots past `jp` and `rp`
         (from, kept) = unsafe { keep_within_avx2(r2max, i, pi, candidates, &near, jp, rp) };
     }
     #[cfg(not(target_arch = "x86_64"))]
@@ -397,8 +397,8 @@ static PACK_F64: [[i32; 8]; 16] = packing(true);
 /// stored four at a time. Returns the candidates taken (a multiple of four) and the pairs kept.
 ///
 /// # Safety
-/// The CPU has AVX2 and POPCNT; every `near[k]` holds `candidates.len()` values; `jp` and `rp` have
-/// `candidates.len()` writable slots.
+/// The CPU has AVX2 and POPCNT; every `near[k]` holds `candidates.len()` values; `jp` and
+/// `rp` have `candidates.len()` writable slots.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,popcnt")]
 unsafe fn keep_within_avx2<const D: usize>(

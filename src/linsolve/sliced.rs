@@ -495,8 +495,8 @@ fn slices_dot_scalar(bounds: &[usize], col: &[u32], val: &[Entry], x: &[f64], ou
 /// product and a sum per lane (not fused: the bits of the scalar loop); two passes a turn.
 ///
 /// Not a gather: on this machine's CPU (AMD EPYC, Zen 3) `vgatherdpd` made the dam-break
-/// product 1.45 times slower (BENCHMARKS.md, stop 38), and Intel's microcode against Gather
-/// Data Sampling slows it on those CPUs too.
+/// product 1.6-1.8 times slower (45.4 against 25.6-29.1 us, BENCHMARKS.md, stop 38), and
+/// Intel's microcode against Gather Data Sampling slows it on those CPUs too.
 ///
 /// # Safety
 /// The CPU has AVX2; every `col` entry of the slices is below `x.len()`; each slice's
