@@ -220,6 +220,12 @@ pub trait SparseRows: Sync {
         d.extend((0..self.n()).map(|i| self.diagonal_entry(i)));
     }
 
+    /// Each row's sum of |a_ij| (in its entries' order) into `s`.
+    fn abs_row_sums(&self, s: &mut Vec<f64>) {
+        s.clear();
+        s.extend((0..self.n()).map(|i| self.row(i).into_iter().map(|(_, v)| v.abs()).sum::<f64>()));
+    }
+
     /// A copy in CSR form, into `out` (its buffers reused).
     fn to_csr(&self, out: &mut CsrMatrix) {
         let n = self.n();

@@ -243,6 +243,49 @@ impl SparseRows for SlicedMatrix {
         let base = self.slice_start[i / SLICE] + i % SLICE;
         Row::new(&self.col[base..], &self.val[base..], SLICE, len)
     }
+
+    /// The diagonal entries, the rows in parallel (each the first entry in its column).
+    fn diagonal(&self, d: &mut Vec<f64>) {
+        d.clear();
+        d.resize(self.n, 0.0);
+        d.par_chunks_mut(BLOCK)
+            .enumerate()
+            .with_max_len(pieces::chunks(BLOCK))
+            .for_each(|(blk, dc)| {
+                for (k, dk) in dc.iter_mut().enumerate() {
+                    let i = blk * BLOCK + k;
+                    let base = self.slice_start[i / SLICE] + i % SLICE;
+                    let len = self.row_len[i] as usize;
+                    *dk = (0..len)
+                        .map(|e| base + e * SLICE)
+                        .find(|&q| self.col[q] as usize == i)
+                        .map_or(0.0, |q| f64::from(self.val[q]));
+                }
+            });
+    }
+
+    /// The sums of |a_ij|, a slice's rows together: a padding zero adds nothing to a sum that
+    /// is not -0, so the sums have the bits of the rows' own.
+    fn abs_row_sums(&self, s: &mut Vec<f64>) {
+        s.clear();
+        s.resize(self.n, 0.0);
+        s.par_chunks_mut(BLOCK)
+            .enumerate()
+            .with_max_len(pieces::chunks(BLOCK))
+            .for_each(|(blk, sc)| {
+                let s0 = blk * BLOCK / SLICE;
+                for (k, out) in sc.chunks_mut(SLICE).enumerate() {
+                    let (lo, hi) = (self.slice_start[s0 + k], self.slice_start[s0 + k + 1]);
+                    let mut sum = [0.0f64; SLICE];
+                    for pass in self.val[lo..hi].chunks_exact(SLICE) {
+                        for (t, &v) in sum.iter_mut().zip(pass) {
+                            *t += f64::from(v).abs();
+                        }
+                    }
+                    out.copy_from_slice(&sum[..out.len()]);
+                }
+            });
+    }
 }
 
 impl SlicedMatrix {
@@ -359,14 +402,103 @@ impl SlicedMatrix {
         let total = self.slice_start[slices];
         self.col.resize(total, 0);
         self.val.resize(total, 0.0);
-        fill_slices(a, &self.slice_start, 0, &mut self.col, &mut self.val);
+        let write = |s: usize, col: &mut [u32], val: &mut [Entry]| {
+            let top = s * SLICE;
+            let rows = (top + SLICE).min(a.n) - top;
+            let mut lanes: [(&[u32], &[Entry]); SLICE] = [(&[], &[]); SLICE];
+            for (r, l) in lanes[..rows].iter_mut().enumerate() {
+                let e = a.row_start[top + r]..a.row_start[top + r + 1];
+                *l = (&a.col[e.clone()], &a.val[e]);
+            }
+            write_slice(&lanes[..rows], col.len() / SLICE, |v| v, col, val);
+        };
+        fill_slices(&self.slice_start, 0, &mut self.col, &mut self.val, &write);
         self.ncols = a.col.par_iter().max().map_or(0, |&c| c as usize + 1);
+    }
+
+    /// Become the matrix whose row u is row `rows[u]` of `src`, empty where `rows[u]` is
+    /// `u32::MAX`: the same, to the bit, as building those rows ([`SlicedMatrix::build_rows`]),
+    /// without copying them out and back. The slices are written in parallel.
+    pub fn gather_rows(&mut self, src: &SlicedMatrix, rows: &[u32]) {
+        let n = rows.len();
+        let len_of = |u: usize| match rows[u] {
+            u32::MAX => 0,
+            r => src.row_len[r as usize],
+        };
+        self.n = n;
+        self.row_len.clear();
+        self.row_len.extend((0..n).map(len_of));
+        let slices = n.div_ceil(SLICE);
+        self.slice_start.clear();
+        self.slice_start.push(0);
+        for s in 0..slices {
+            let lens = &self.row_len[s * SLICE..(s * SLICE + SLICE).min(n)];
+            let width = lens.iter().max().copied().unwrap_or(0) as usize;
+            self.slice_start.push(self.slice_start[s] + SLICE * width);
+        }
+        let total = self.slice_start[slices];
+        self.col.resize(total, 0);
+        self.val.resize(total, 0.0);
+        // row u of src: where its entries start (a stride of SLICE) and how many
+        let source = |u: usize| match rows[u] {
+            u32::MAX => (0, 0),
+            r => {
+                let r = r as usize;
+                (src.slice_start[r / SLICE] + r % SLICE, len_of(u) as usize)
+            }
+        };
+        let write = |s: usize, col: &mut [u32], val: &mut [Entry]| {
+            let top = s * SLICE;
+            let lanes = (top + SLICE).min(n) - top;
+            let width = col.len() / SLICE;
+            // as `write_slice` pads: a zero in the row's last column, or in the first column
+            // of the slice's first non-empty row
+            let any = (top..top + lanes)
+                .map(source)
+                .find(|&(_, len)| len > 0)
+                .map_or(0, |(base, _)| src.col[base]);
+            for r in 0..SLICE {
+                let (base, len) = if r < lanes { source(top + r) } else { (0, 0) };
+                let pad = if len > 0 {
+                    src.col[base + (len - 1) * SLICE]
+                } else {
+                    any
+                };
+                for k in 0..width {
+                    let q = k * SLICE + r;
+                    (col[q], val[q]) = if k < len {
+                        let p = base + k * SLICE;
+                        (src.col[p], src.val[p])
+                    } else {
+                        (pad, 0.0)
+                    };
+                }
+            }
+        };
+        fill_slices(&self.slice_start, 0, &mut self.col, &mut self.val, &write);
+        // the rows' columns ascend: the largest is a last entry
+        self.ncols = (0..n)
+            .into_par_iter()
+            .with_min_len(BLOCK)
+            .map(|u| match source(u) {
+                (_, 0) => 0,
+                (base, len) => src.col[base + (len - 1) * SLICE] as usize + 1,
+            })
+            .max()
+            .unwrap_or(0);
     }
 }
 
 /// Write the slices `first..` that `bounds` delimits (`bounds[0]` where `col` and `val`
-/// begin) of `a`, halving the work down to blocks of [`BLOCK`] rows.
-fn fill_slices(a: &CsrMatrix, bounds: &[usize], first: usize, col: &mut [u32], val: &mut [Entry]) {
+/// begin), slice s by `write(s, its col, its val)`, halving the work down to blocks of
+/// [`BLOCK`] rows.
+fn fill_slices<W: Fn(usize, &mut [u32], &mut [Entry]) + Sync>(
+    bounds: &[usize],
+    first: usize,
+    col: &mut [u32],
+    val: &mut [Entry],
+    write: &W,
+) {
     let slices = bounds.len() - 1;
     if slices > BLOCK / SLICE {
         let mid = slices / 2;
@@ -374,29 +506,15 @@ fn fill_slices(a: &CsrMatrix, bounds: &[usize], first: usize, col: &mut [u32], v
         let (c0, c1) = col.split_at_mut(split);
         let (v0, v1) = val.split_at_mut(split);
         rayon::join(
-            || fill_slices(a, &bounds[..=mid], first, c0, v0),
-            || fill_slices(a, &bounds[mid..], first + mid, c1, v1),
+            || fill_slices(&bounds[..=mid], first, c0, v0, write),
+            || fill_slices(&bounds[mid..], first + mid, c1, v1, write),
         );
         return;
     }
     let mut q = 0;
     for (s, w) in bounds.windows(2).enumerate() {
-        let top = (first + s) * SLICE;
-        let rows = (top + SLICE).min(a.n) - top;
-        let width = (w[1] - w[0]) / SLICE;
-        let mut lanes: [(&[u32], &[Entry]); SLICE] = [(&[], &[]); SLICE];
-        for (r, l) in lanes[..rows].iter_mut().enumerate() {
-            let e = a.row_start[top + r]..a.row_start[top + r + 1];
-            *l = (&a.col[e.clone()], &a.val[e]);
-        }
-        let n = SLICE * width;
-        write_slice(
-            &lanes[..rows],
-            width,
-            |v| v,
-            &mut col[q..q + n],
-            &mut val[q..q + n],
-        );
+        let n = w[1] - w[0];
+        write(first + s, &mut col[q..q + n], &mut val[q..q + n]);
         q += n;
     }
 }
@@ -593,6 +711,59 @@ mod tests {
     /// Rows built straight into slices are the slices of the same rows built in CSR, for one
     /// and two threads, over several rounds, after a larger build (buffers reused); and the
     /// rows read back from the slices are the CSR rows.
+    /// Rows gathered from a sliced matrix (repeated, missing, empty) are the slices of the
+    /// same rows built one by one: lengths, padding, largest column; over reused buffers, on
+    /// one thread and two. The diagonal and the sums of |a_ij| read by slices are those read
+    /// row by row.
+    #[test]
+    fn gathered_rows_are_the_rows_built_and_slice_reads_are_row_reads() {
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("a thread pool");
+            pool.install(|| {
+                let (mut got, mut want) = (SlicedMatrix::default(), SlicedMatrix::default());
+                let mut builder = RowBuilder::<()>::default();
+                for (n, m, seed) in [(3001, 2 * BLOCK + 37, 7), (5, 3, 8), (0, 4, 9), (9, 0, 10)] {
+                    let src = SlicedMatrix::from(&random(m, 2 * m + 1, seed));
+                    let rows: Vec<u32> = (0..n)
+                        .map(|u| match (m, u % 5) {
+                            (0, _) | (_, 4) => u32::MAX,
+                            _ => ((u * 7919 + seed as usize) % m) as u32,
+                        })
+                        .collect();
+                    want.build_rows(&mut builder, n, |_, u, c, v| {
+                        if rows[u] != u32::MAX {
+                            for (j, x) in src.row(rows[u] as usize) {
+                                c.push(j);
+                                v.push(x);
+                            }
+                        }
+                    });
+                    got.gather_rows(&src, &rows);
+                    assert!(got == want, "{n} rows of {m}, {threads} threads");
+                }
+                for n in [3001, 7, 0] {
+                    let a = random(n, n, 99 + n as u64);
+                    let s = SlicedMatrix::from(&a);
+                    let (mut d, mut d_rows) = (Vec::new(), Vec::new());
+                    s.diagonal(&mut d);
+                    a.diagonal(&mut d_rows);
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&d), bits(&d_rows), "diagonal, {n} rows");
+                    s.abs_row_sums(&mut d);
+                    a.abs_row_sums(&mut d_rows);
+                    for (i, (x, y)) in d.iter().zip(&d_rows).enumerate() {
+                        // an empty row's sum may be -0 read row by row
+                        assert!(x.to_bits() == y.to_bits() || x == y, "row {i} of {n}");
+                    }
+                    assert_eq!(d.len(), n);
+                }
+            });
+        }
+    }
+
     #[test]
     fn rows_built_into_slices_equal_the_slices_of_the_csr_rows() {
         let fill = |i: usize, c: &mut Vec<u32>, v: &mut Vec<f64>| {

@@ -16,7 +16,6 @@ use super::cycle::{CoarseSolve, Level, add_prolongation, cycle, restrict};
 use super::smoother::Chebyshev;
 use crate::linsolve::{RowProducts, SlicedMatrix, SparseRows};
 use crate::pieces;
-use crate::rows::RowBuilder;
 use rayon::prelude::*;
 
 const CHUNK: usize = 512;
@@ -37,7 +36,6 @@ pub struct CarriedFine {
     /// `rows[u]`, empty for `NONE`), so that the prolongation is one sliced product; unused
     /// when `rows` is empty.
     p_now: SlicedMatrix,
-    p_rows: RowBuilder,
     /// By the hierarchy's unknown: the current unknown matched to it by identity (`NONE`:
     /// none); with `extra`, what the restriction gathers from.
     from: Vec<u32>,
@@ -79,15 +77,7 @@ impl CarriedFine {
                 })
                 .collect_into_vec(&mut self.rows);
             let rows = &self.rows;
-            self.p_now
-                .build_rows(&mut self.p_rows, rows.len(), |_, u, cols, vals| {
-                    if rows[u] != NONE {
-                        for (c, v) in p.row(rows[u] as usize) {
-                            cols.push(c);
-                            vals.push(v);
-                        }
-                    }
-                });
+            self.p_now.gather_rows(p, rows);
             plan_gather(map, rows, p.n(), &mut self.from, &mut self.extra);
         }
         self.res.clear();

@@ -28,7 +28,6 @@ use assemble::Pieces;
 use carried::CarriedFine;
 use coarse::DenseCholesky;
 use cycle::{CoarseSolve, Level, cycle, vcycle};
-use rayon::prelude::*;
 use smoother::Chebyshev;
 use std::time::Instant;
 
@@ -134,16 +133,25 @@ impl<M: SparseRows> SparseRows for LevelMatrix<'_, M> {
             Self::Coarse(a) => a.row(i),
         }
     }
+
+    fn diagonal(&self, d: &mut Vec<f64>) {
+        match self {
+            Self::Finest(a) => a.diagonal(d),
+            Self::Coarse(a) => a.diagonal(d),
+        }
+    }
+
+    fn abs_row_sums(&self, s: &mut Vec<f64>) {
+        match self {
+            Self::Finest(a) => a.abs_row_sums(s),
+            Self::Coarse(a) => a.abs_row_sums(s),
+        }
+    }
 }
 
 /// The diagonal of `a` into `d`; an error unless every entry is positive and finite.
 fn positive_diagonal(a: &impl SparseRows, d: &mut Vec<f64>) -> Result<(), SolverError> {
-    d.clear();
-    d.resize(a.n(), 0.0);
-    d.par_iter_mut()
-        .enumerate()
-        .with_min_len(1024)
-        .for_each(|(i, di)| *di = a.diagonal_entry(i));
+    a.diagonal(d);
     match d.iter().position(|v| !(*v > 0.0 && v.is_finite())) {
         None => Ok(()),
         Some(i) => Err(SolverError::NotPositiveDefinite(format!(

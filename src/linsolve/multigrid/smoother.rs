@@ -31,14 +31,15 @@ impl Chebyshev {
         self.degree = degree.max(1);
         self.inv_diag.clear();
         self.inv_diag.extend(diag.iter().map(|d| 1.0 / d));
-        let inv = &self.inv_diag;
-        self.lambda_max = (0..a.n())
-            .into_par_iter()
+        // the Gershgorin bound: the rows' sums of |a_ij| (in `res` until the vectors are
+        // sized) over their diagonals
+        a.abs_row_sums(&mut self.res);
+        self.lambda_max = self
+            .res
+            .par_iter()
+            .zip(&self.inv_diag)
             .with_min_len(CHUNK)
-            .map(|i| {
-                let s: f64 = a.row(i).into_iter().map(|(_, v)| v.abs()).sum();
-                s * inv[i]
-            })
+            .map(|(s, inv)| s * inv)
             .reduce(|| 0.0, f64::max);
         for v in [&mut self.res, &mut self.d, &mut self.d2] {
             v.clear();
