@@ -246,45 +246,48 @@ impl SparseRows for SlicedMatrix {
 
     /// The diagonal entries, the rows in parallel (each the first entry in its column).
     fn diagonal(&self, d: &mut Vec<f64>) {
-        d.clear();
-        d.resize(self.n, 0.0);
-        d.par_chunks_mut(BLOCK)
-            .enumerate()
-            .with_max_len(pieces::chunks(BLOCK))
-            .for_each(|(blk, dc)| {
-                for (k, dk) in dc.iter_mut().enumerate() {
-                    let i = blk * BLOCK + k;
-                    let base = self.slice_start[i / SLICE] + i % SLICE;
-                    let len = self.row_len[i] as usize;
-                    *dk = (0..len)
-                        .map(|e| base + e * SLICE)
-                        .find(|&q| self.col[q] as usize == i)
-                        .map_or(0.0, |q| f64::from(self.val[q]));
-                }
-            });
+        self.per_row_block(d, |first, dc| {
+            for (k, dk) in dc.iter_mut().enumerate() {
+                let i = first + k;
+                let base = self.slice_start[i / SLICE] + i % SLICE;
+                let len = self.row_len[i] as usize;
+                *dk = (0..len)
+                    .map(|e| base + e * SLICE)
+                    .find(|&q| self.col[q] as usize == i)
+                    .map_or(0.0, |q| f64::from(self.val[q]));
+            }
+        });
     }
 
     /// The sums of |a_ij|, a slice's rows together: a padding zero adds nothing to a sum that
     /// is not -0, so the sums have the bits of the rows' own.
     fn abs_row_sums(&self, s: &mut Vec<f64>) {
-        s.clear();
-        s.resize(self.n, 0.0);
-        s.par_chunks_mut(BLOCK)
+        self.per_row_block(s, |first, sc| {
+            for (k, out) in sc.chunks_mut(SLICE).enumerate() {
+                let s = first / SLICE + k;
+                let (lo, hi) = (self.slice_start[s], self.slice_start[s + 1]);
+                let mut sum = [0.0f64; SLICE];
+                for pass in self.val[lo..hi].chunks_exact(SLICE) {
+                    for (t, &v) in sum.iter_mut().zip(pass) {
+                        *t += f64::from(v).abs();
+                    }
+                }
+                out.copy_from_slice(&sum[..out.len()]);
+            }
+        });
+    }
+}
+
+impl SlicedMatrix {
+    /// One value a row into `out`: `rows(first, values)` fills the values of the rows from
+    /// `first` on, blocks of [`BLOCK`] rows in parallel.
+    fn per_row_block(&self, out: &mut Vec<f64>, rows: impl Fn(usize, &mut [f64]) + Sync) {
+        out.clear();
+        out.resize(self.n, 0.0);
+        out.par_chunks_mut(BLOCK)
             .enumerate()
             .with_max_len(pieces::chunks(BLOCK))
-            .for_each(|(blk, sc)| {
-                let s0 = blk * BLOCK / SLICE;
-                for (k, out) in sc.chunks_mut(SLICE).enumerate() {
-                    let (lo, hi) = (self.slice_start[s0 + k], self.slice_start[s0 + k + 1]);
-                    let mut sum = [0.0f64; SLICE];
-                    for pass in self.val[lo..hi].chunks_exact(SLICE) {
-                        for (t, &v) in sum.iter_mut().zip(pass) {
-                            *t += f64::from(v).abs();
-                        }
-                    }
-                    out.copy_from_slice(&sum[..out.len()]);
-                }
-            });
+            .for_each(|(blk, oc)| rows(blk * BLOCK, oc));
     }
 }
 
@@ -680,6 +683,17 @@ unsafe fn slices_dot_avx2(
 mod tests {
     use super::*;
 
+    /// `f(threads)` on a pool of one thread, then of two.
+    fn on_one_and_two_threads(f: impl Fn(usize) + Sync) {
+        for threads in [1, 2] {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("a thread pool")
+                .install(|| f(threads));
+        }
+    }
+
     /// A random matrix of `n` rows of 0 to 20 entries in `ncols` columns.
     fn random(n: usize, ncols: usize, seed: u64) -> CsrMatrix {
         let mut a = CsrMatrix {
@@ -708,62 +722,56 @@ mod tests {
         a
     }
 
-    /// Rows built straight into slices are the slices of the same rows built in CSR, for one
-    /// and two threads, over several rounds, after a larger build (buffers reused); and the
-    /// rows read back from the slices are the CSR rows.
     /// Rows gathered from a sliced matrix (repeated, missing, empty) are the slices of the
     /// same rows built one by one: lengths, padding, largest column; over reused buffers, on
     /// one thread and two. The diagonal and the sums of |a_ij| read by slices are those read
     /// row by row.
     #[test]
     fn gathered_rows_are_the_rows_built_and_slice_reads_are_row_reads() {
-        for threads in [1, 2] {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .expect("a thread pool");
-            pool.install(|| {
-                let (mut got, mut want) = (SlicedMatrix::default(), SlicedMatrix::default());
-                let mut builder = RowBuilder::<()>::default();
-                for (n, m, seed) in [(3001, 2 * BLOCK + 37, 7), (5, 3, 8), (0, 4, 9), (9, 0, 10)] {
-                    let src = SlicedMatrix::from(&random(m, 2 * m + 1, seed));
-                    let rows: Vec<u32> = (0..n)
-                        .map(|u| match (m, u % 5) {
-                            (0, _) | (_, 4) => u32::MAX,
-                            _ => ((u * 7919 + seed as usize) % m) as u32,
-                        })
-                        .collect();
-                    want.build_rows(&mut builder, n, |_, u, c, v| {
-                        if rows[u] != u32::MAX {
-                            for (j, x) in src.row(rows[u] as usize) {
-                                c.push(j);
-                                v.push(x);
-                            }
+        on_one_and_two_threads(|threads| {
+            let (mut got, mut want) = (SlicedMatrix::default(), SlicedMatrix::default());
+            let mut builder = RowBuilder::<()>::default();
+            for (n, m, seed) in [(3001, 2 * BLOCK + 37, 7), (5, 3, 8), (0, 4, 9), (9, 0, 10)] {
+                let src = SlicedMatrix::from(&random(m, 2 * m + 1, seed));
+                let rows: Vec<u32> = (0..n)
+                    .map(|u| match (m, u % 5) {
+                        (0, _) | (_, 4) => u32::MAX,
+                        _ => ((u * 7919 + seed as usize) % m) as u32,
+                    })
+                    .collect();
+                want.build_rows(&mut builder, n, |_, u, c, v| {
+                    if rows[u] != u32::MAX {
+                        for (j, x) in src.row(rows[u] as usize) {
+                            c.push(j);
+                            v.push(x);
                         }
-                    });
-                    got.gather_rows(&src, &rows);
-                    assert!(got == want, "{n} rows of {m}, {threads} threads");
-                }
-                for n in [3001, 7, 0] {
-                    let a = random(n, n, 99 + n as u64);
-                    let s = SlicedMatrix::from(&a);
-                    let (mut d, mut d_rows) = (Vec::new(), Vec::new());
-                    s.diagonal(&mut d);
-                    a.diagonal(&mut d_rows);
-                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                    assert_eq!(bits(&d), bits(&d_rows), "diagonal, {n} rows");
-                    s.abs_row_sums(&mut d);
-                    a.abs_row_sums(&mut d_rows);
-                    for (i, (x, y)) in d.iter().zip(&d_rows).enumerate() {
-                        // an empty row's sum may be -0 read row by row
-                        assert!(x.to_bits() == y.to_bits() || x == y, "row {i} of {n}");
                     }
-                    assert_eq!(d.len(), n);
+                });
+                got.gather_rows(&src, &rows);
+                assert!(got == want, "{n} rows of {m}, {threads} threads");
+            }
+            for n in [3001, 7, 0] {
+                let a = random(n, n, 99 + n as u64);
+                let s = SlicedMatrix::from(&a);
+                let (mut d, mut d_rows) = (Vec::new(), Vec::new());
+                s.diagonal(&mut d);
+                a.diagonal(&mut d_rows);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&d), bits(&d_rows), "diagonal, {n} rows");
+                s.abs_row_sums(&mut d);
+                a.abs_row_sums(&mut d_rows);
+                for (i, (x, y)) in d.iter().zip(&d_rows).enumerate() {
+                    // an empty row's sum may be -0 read row by row
+                    assert!(x.to_bits() == y.to_bits() || x == y, "row {i} of {n}");
                 }
-            });
-        }
+                assert_eq!(d.len(), n);
+            }
+        });
     }
 
+    /// Rows built straight into slices are the slices of the same rows built in CSR, for one
+    /// and two threads, over several rounds, after a larger build (buffers reused); and the
+    /// rows read back from the slices are the CSR rows.
     #[test]
     fn rows_built_into_slices_equal_the_slices_of_the_csr_rows() {
         let fill = |i: usize, c: &mut Vec<u32>, v: &mut Vec<f64>| {
@@ -772,43 +780,36 @@ mod tests {
                 v.push(i as f64 - 0.25 * k as f64);
             }
         };
-        for threads in [1, 2] {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .expect("a thread pool");
-            pool.install(|| {
-                let (mut builder, mut sliced) =
-                    (RowBuilder::<()>::default(), SlicedMatrix::default());
-                for n in [70 * CHUNK + 5, 37 * CHUNK + 3, 2, 0] {
-                    let mut a = CsrMatrix {
-                        n,
-                        ..Default::default()
-                    };
-                    let fill_stored = |i: usize, c: &mut Vec<u32>, v: &mut Vec<Entry>| {
-                        let mut w = Vec::new();
-                        fill(i, c, &mut w);
-                        v.extend(w.iter().map(|&x| x as Entry));
-                    };
-                    RowBuilder::<(), Entry>::default().build(
-                        n,
-                        fill_stored,
-                        &mut a.row_start,
-                        &mut a.col,
-                        &mut a.val,
-                    );
-                    sliced.build_rows(&mut builder, n, |_, i, c, v| fill(i, c, v));
-                    assert!(
-                        sliced == SlicedMatrix::from(&a),
-                        "{n} rows, {threads} threads"
-                    );
-                    let mut back = CsrMatrix::default();
-                    sliced.to_csr(&mut back);
-                    assert_eq!(back, a);
-                    assert_eq!(sliced.nnz(), a.nnz());
-                }
-            });
-        }
+        on_one_and_two_threads(|threads| {
+            let (mut builder, mut sliced) = (RowBuilder::<()>::default(), SlicedMatrix::default());
+            for n in [70 * CHUNK + 5, 37 * CHUNK + 3, 2, 0] {
+                let mut a = CsrMatrix {
+                    n,
+                    ..Default::default()
+                };
+                let fill_stored = |i: usize, c: &mut Vec<u32>, v: &mut Vec<Entry>| {
+                    let mut w = Vec::new();
+                    fill(i, c, &mut w);
+                    v.extend(w.iter().map(|&x| x as Entry));
+                };
+                RowBuilder::<(), Entry>::default().build(
+                    n,
+                    fill_stored,
+                    &mut a.row_start,
+                    &mut a.col,
+                    &mut a.val,
+                );
+                sliced.build_rows(&mut builder, n, |_, i, c, v| fill(i, c, v));
+                assert!(
+                    sliced == SlicedMatrix::from(&a),
+                    "{n} rows, {threads} threads"
+                );
+                let mut back = CsrMatrix::default();
+                sliced.to_csr(&mut back);
+                assert_eq!(back, a);
+                assert_eq!(sliced.nnz(), a.nnz());
+            }
+        });
     }
 
     /// Empty rows read back empty, also in an empty last slice past every entry.
