@@ -244,7 +244,7 @@ impl SparseRows for SlicedMatrix {
         Row::new(&self.col[base..], &self.val[base..], SLICE, len)
     }
 
-    /// The diagonal entries, the rows in parallel (each the first entry in its column).
+    /// The diagonal entries (a row's first entry in its own column), the rows in parallel.
     fn diagonal(&self, d: &mut Vec<f64>) {
         self.per_row_block(d, |first, dc| {
             for (k, dk) in dc.iter_mut().enumerate() {
