@@ -59,7 +59,7 @@ impl Kernel {
                 (self.re - d) / (d * r * r)
             }
             KernelKind::Standard => {
-                let c = r.max(1e-3 * self.re);
+                let c = self.clamped(r);
                 (self.re - c) / (c * r * r)
             }
         }
@@ -94,12 +94,15 @@ impl Kernel {
         }
         match self.kind {
             KernelKind::Modified => self.re / (0.85 * r + 0.15 * self.re) - 1.0,
-            KernelKind::Standard => {
-                // clamp at a tiny distance to keep W finite for coincident particles
-                let r = r.max(1e-3 * self.re);
-                self.re / r - 1.0
-            }
+            KernelKind::Standard => self.re / self.clamped(r) - 1.0,
         }
+    }
+
+    /// The standard kernel's distance, clamped at a tiny one to keep W finite for coincident
+    /// particles.
+    #[inline(always)]
+    fn clamped(&self, r: f64) -> f64 {
+        r.max(1e-3 * self.re)
     }
 }
 

@@ -289,6 +289,30 @@ impl SlicedMatrix {
             .with_max_len(pieces::chunks(BLOCK))
             .for_each(|(blk, oc)| rows(blk * BLOCK, oc));
     }
+
+    /// The slices' offsets for the rows' lengths `row_len` (`n` rows): each slice holds its
+    /// longest row SLICE times; `col` and `val` sized to match (every slot is written by the
+    /// caller: the entries, then [`pad_slice`]).
+    fn size_slices(&mut self) {
+        let slices = self.n.div_ceil(SLICE);
+        let (n, row_len) = (self.n, &self.row_len);
+        self.slice_start.clear();
+        self.slice_start.resize(slices + 1, 0);
+        self.slice_start[1..]
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(s, w)| {
+                let lens = &row_len[s * SLICE..(s * SLICE + SLICE).min(n)];
+                *w = SLICE * lens.iter().max().copied().unwrap_or(0) as usize;
+            });
+        for s in 0..slices {
+            self.slice_start[s + 1] += self.slice_start[s];
+        }
+        let total = self.slice_start[slices];
+        self.col.resize(total, 0);
+        self.val.resize(total, 0.0);
+    }
 }
 
 impl SlicedMatrix {
@@ -331,19 +355,7 @@ impl SlicedMatrix {
                 max_col = Some(i);
             }
         }
-        let slices = n.div_ceil(SLICE);
-        self.slice_start.clear();
-        self.slice_start.resize(slices + 1, 0);
-        for s in 0..slices {
-            let rows = &self.row_len[s * SLICE..(s * SLICE + SLICE).min(n)];
-            let width = rows.iter().max().copied().unwrap_or(0) as usize;
-            self.slice_start[s + 1] = self.slice_start[s] + SLICE * width;
-        }
-        let total = self.slice_start[slices];
-        self.col.clear();
-        self.col.resize(total, 0);
-        self.val.clear();
-        self.val.resize(total, 0.0);
+        self.size_slices();
         // the entries, each row's in the order of a's rows
         let next = &mut self.offsets;
         next.clear();
@@ -357,26 +369,11 @@ impl SlicedMatrix {
                 self.val[q] = v as Entry;
             }
         }
-        // the padding, as `write_slice` lays it (the entries are in place already)
-        for s in 0..slices {
-            let (top, end) = (s * SLICE, (s * SLICE + SLICE).min(n));
-            let base = self.slice_start[s];
-            let width = (self.slice_start[s + 1] - base) / SLICE;
-            let any = (top..end)
-                .find(|&i| self.row_len[i] > 0)
-                .map_or(0, |i| self.col[base + i - top]);
-            for r in 0..SLICE {
-                let i = top + r;
-                let len = if i < end { self.row_len[i] as usize } else { 0 };
-                let pad = if len > 0 {
-                    self.col[base + (len - 1) * SLICE + r]
-                } else {
-                    any
-                };
-                for k in len..width {
-                    self.col[base + k * SLICE + r] = pad;
-                }
-            }
+        // the padding (the entries are in place already)
+        for sl in 0..n.div_ceil(SLICE) {
+            let (lo, hi) = (self.slice_start[sl], self.slice_start[sl + 1]);
+            let lens = &self.row_len[sl * SLICE..(sl * SLICE + SLICE).min(n)];
+            pad_slice(lens, &mut self.col[lo..hi], &mut self.val[lo..hi]);
         }
         self.ncols = max_col.map_or(0, |i| i + 1);
     }
@@ -387,24 +384,7 @@ impl SlicedMatrix {
         self.n = a.n;
         self.row_len.clear();
         self.row_len.extend((0..a.n).map(|i| a.row_len(i) as u32));
-        let slices = a.n.div_ceil(SLICE);
-        // each slice's entries (its longest row, SLICE times), then their offsets
-        self.slice_start.resize(slices + 1, 0);
-        self.slice_start[0] = 0;
-        self.slice_start[1..]
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(256)
-            .for_each(|(s, w)| {
-                let (first, last) = (s * SLICE, (s * SLICE + SLICE).min(a.n));
-                *w = SLICE * (first..last).map(|i| a.row_len(i)).max().unwrap_or(0);
-            });
-        for s in 0..slices {
-            self.slice_start[s + 1] += self.slice_start[s];
-        }
-        let total = self.slice_start[slices];
-        self.col.resize(total, 0);
-        self.val.resize(total, 0.0);
+        self.size_slices();
         let write = |s: usize, col: &mut [u32], val: &mut [Entry]| {
             let top = s * SLICE;
             let rows = (top + SLICE).min(a.n) - top;
@@ -424,69 +404,31 @@ impl SlicedMatrix {
     /// without copying them out and back. The slices are written in parallel.
     pub fn gather_rows(&mut self, src: &SlicedMatrix, rows: &[u32]) {
         let n = rows.len();
-        let len_of = |u: usize| match rows[u] {
-            u32::MAX => 0,
-            r => src.row_len[r as usize],
+        let source = |u: usize| match rows[u] {
+            u32::MAX => Row::new(&[], &[], SLICE, 0),
+            r => src.row(r as usize),
         };
         self.n = n;
         self.row_len.clear();
-        self.row_len.extend((0..n).map(len_of));
-        let slices = n.div_ceil(SLICE);
-        self.slice_start.clear();
-        self.slice_start.push(0);
-        for s in 0..slices {
-            let lens = &self.row_len[s * SLICE..(s * SLICE + SLICE).min(n)];
-            let width = lens.iter().max().copied().unwrap_or(0) as usize;
-            self.slice_start.push(self.slice_start[s] + SLICE * width);
-        }
-        let total = self.slice_start[slices];
-        self.col.resize(total, 0);
-        self.val.resize(total, 0.0);
-        // row u of src: where its entries start (a stride of SLICE) and how many
-        let source = |u: usize| match rows[u] {
-            u32::MAX => (0, 0),
-            r => {
-                let r = r as usize;
-                (src.slice_start[r / SLICE] + r % SLICE, len_of(u) as usize)
-            }
-        };
+        self.row_len.extend((0..n).map(|u| source(u).len() as u32));
+        self.size_slices();
+        let row_len = &self.row_len;
         let write = |s: usize, col: &mut [u32], val: &mut [Entry]| {
-            let top = s * SLICE;
-            let lanes = (top + SLICE).min(n) - top;
-            let width = col.len() / SLICE;
-            // as `write_slice` pads: a zero in the row's last column, or in the first column
-            // of the slice's first non-empty row
-            let any = (top..top + lanes)
-                .map(source)
-                .find(|&(_, len)| len > 0)
-                .map_or(0, |(base, _)| src.col[base]);
-            for r in 0..SLICE {
-                let (base, len) = if r < lanes { source(top + r) } else { (0, 0) };
-                let pad = if len > 0 {
-                    src.col[base + (len - 1) * SLICE]
-                } else {
-                    any
-                };
-                for k in 0..width {
-                    let q = k * SLICE + r;
-                    (col[q], val[q]) = if k < len {
-                        let p = base + k * SLICE;
-                        (src.col[p], src.val[p])
-                    } else {
-                        (pad, 0.0)
-                    };
+            let lens = &row_len[s * SLICE..(s * SLICE + SLICE).min(n)];
+            for r in 0..lens.len() {
+                for (k, (c, v)) in source(s * SLICE + r).into_iter().enumerate() {
+                    // an entry read back is exact in the stored precision
+                    (col[k * SLICE + r], val[k * SLICE + r]) = (c, v as Entry);
                 }
             }
+            pad_slice(lens, col, val);
         };
         fill_slices(&self.slice_start, 0, &mut self.col, &mut self.val, &write);
         // the rows' columns ascend: the largest is a last entry
         self.ncols = (0..n)
             .into_par_iter()
             .with_min_len(BLOCK)
-            .map(|u| match source(u) {
-                (_, 0) => 0,
-                (base, len) => src.col[base + (len - 1) * SLICE] as usize + 1,
-            })
+            .map(|u| source(u).last().map_or(0, |(c, _)| c as usize + 1))
             .max()
             .unwrap_or(0);
     }
@@ -523,10 +465,8 @@ fn fill_slices<W: Fn(usize, &mut [u32], &mut [Entry]) + Sync>(
 }
 
 /// Lay out one slice of `rows.len()` (at most [`SLICE`]) rows, each its columns and values,
-/// `width` passes, into `col` and `val`: lane r's k-th entry is row r's k-th. Past a row's end
-/// comes a zero in its last column; in an empty (or absent) lane a zero in the first column of
-/// the slice's first non-empty row. So a padding entry only adds zero to a column the slice
-/// already reads.
+/// `width` passes, into `col` and `val`: lane r's k-th entry is row r's k-th, then the padding
+/// of [`pad_slice`].
 fn write_slice<V: Copy>(
     rows: &[(&[u32], &[V])],
     width: usize,
@@ -534,28 +474,42 @@ fn write_slice<V: Copy>(
     col: &mut [u32],
     val: &mut [Entry],
 ) {
-    let any = rows
-        .iter()
-        .find_map(|(c, _)| c.first().copied())
-        .unwrap_or(0);
     let n = SLICE * width;
     if n == 0 {
         return;
     }
     let (col, val) = (&mut col[..n], &mut val[..n]);
-    for r in 0..SLICE {
-        let (rc, rv) = rows.get(r).copied().unwrap_or((&[], &[]));
-        let pad = rc.last().copied().unwrap_or(any);
-        let mut lane = col[r..]
+    let mut lens = [0u32; SLICE];
+    for (r, (rc, rv)) in rows.iter().enumerate() {
+        lens[r] = rc.len() as u32;
+        let lane = col[r..]
             .iter_mut()
             .step_by(SLICE)
             .zip(val[r..].iter_mut().step_by(SLICE));
-        // the row first: its end leaves the lane's next slot unconsumed
-        for ((&ec, &ev), (c, v)) in rc.iter().zip(rv).zip(lane.by_ref()) {
+        for ((&ec, &ev), (c, v)) in rc.iter().zip(rv.iter()).zip(lane) {
             (*c, *v) = (ec, to_entry(ev));
         }
-        for (c, v) in lane {
-            (*c, *v) = (pad, 0.0);
+    }
+    pad_slice(&lens[..rows.len()], col, val);
+}
+
+/// The padding of one slice whose lanes hold their rows' entries already (`lens` their
+/// lengths, at most [`SLICE`]): past a row's end a zero in its last column; in an empty (or
+/// absent) lane a zero in the first column of the slice's first non-empty row. So a padding
+/// entry only adds zero to a column the slice already reads.
+fn pad_slice(lens: &[u32], col: &mut [u32], val: &mut [Entry]) {
+    let width = col.len() / SLICE;
+    // a lane's first entry sits at its own offset
+    let any = (0..lens.len()).find(|&r| lens[r] > 0).map_or(0, |r| col[r]);
+    for r in 0..SLICE {
+        let len = lens.get(r).copied().unwrap_or(0) as usize;
+        let pad = if len > 0 {
+            col[(len - 1) * SLICE + r]
+        } else {
+            any
+        };
+        for k in len..width {
+            (col[k * SLICE + r], val[k * SLICE + r]) = (pad, 0.0);
         }
     }
 }
