@@ -11,6 +11,7 @@
 use crate::common::{fluid_count, gauge_records, simulation};
 use mps::case::Case;
 use mps::case::presets::{SOLITARY_HEIGHT, solitary_wave};
+use mps::method::SolverParams;
 use mps::particles::Kind;
 use mps::pipeline::Simulation;
 use mps::probes::{crest, half_height_duration};
@@ -156,38 +157,84 @@ fn coarse_case(dim: u8) -> Case {
     c
 }
 
+/// The gauge records at `stations` of the coarse case in `dim` dimensions, its pressure solved
+/// to the relative residual `tolerance`.
+fn coarse_records(dim: u8, stations: &[[f64; 2]], tolerance: f64) -> Vec<Vec<(f64, f64)>> {
+    let mut case = coarse_case(dim);
+    case.method.solver.tolerance = tolerance;
+    let depth = case.depth();
+    let end = case.end_time;
+    if dim == 2 {
+        let mut sim = simulation::<2>(&case);
+        let n0 = fluid_count(&sim);
+        let r = gauge_records(&mut sim, depth, end, 0.002, stations, |_| {});
+        assert_eq!(fluid_count(&sim), n0);
+        r
+    } else {
+        let mut sim = simulation::<3>(&case);
+        let n0 = fluid_count(&sim);
+        let r = gauge_records(&mut sim, depth, end, 0.002, stations, |_| {});
+        assert_eq!(fluid_count(&sim), n0, "3D: particles conserved");
+        r
+    }
+}
+
+/// At 10 particle layers over the depth the crest of one run moves with the round-off of the
+/// solve. Stop 40 ran the case with solver tolerances from 3e-9 to 2e-8 (two builds, 25 runs
+/// each way): the 2D crest at 0.61 m spread with a standard deviation of 1.7 % (0.03268-0.03470
+/// m), the 3D one on the centre line 1.2 % (0.03272-0.03445 m), both means within 0.3 % of
+/// 0.0335 m. A high or low run is so across the whole width, but less so on the mean of five
+/// gauges across its middle 40 % (1.2 % against 1.9 % on the centre line over six runs).
+/// So the 2D crest compared with is the mean of nine 2D runs (tolerances 5e-9 to 2e-8, 1.3 s
+/// each) and the 3D one the crest of the five gauges' mean elevation in the default's run: the
+/// difference then has a standard deviation of about 1.4 %, and the 5 % bound is more than
+/// three of them from the ensembles' 0.3 %. Each gauge's crest is the mean's to 5 % (the wave
+/// is uniform across the tank; within 1.5 % in the runs above).
 #[test]
-fn three_d_tank_centre_line_gauge_matches_2d() {
+fn three_d_tank_gauges_across_the_width_match_2d() {
     crate::common::on_one_thread(|| {
         let x = 0.61;
-        let mut crests = vec![];
-        for dim in [2u8, 3] {
-            let case = coarse_case(dim);
-            let station = [x, 0.5 * case.tank.width];
-            let depth = case.depth();
-            let end = case.end_time;
-            let rec = if dim == 2 {
-                let mut sim = simulation::<2>(&case);
-                let n0 = fluid_count(&sim);
-                let r = gauge_records(&mut sim, depth, end, 0.002, &[station], |_| {});
-                assert_eq!(fluid_count(&sim), n0);
-                r
-            } else {
-                let mut sim = simulation::<3>(&case);
-                let n0 = fluid_count(&sim);
-                let r = gauge_records(&mut sim, depth, end, 0.002, &[station], |_| {});
-                assert_eq!(fluid_count(&sim), n0, "3D: particles conserved");
-                r
-            };
-            crests.push(crest(&rec[0]).unwrap());
-        }
-        let ((t2, h2), (t3, h3)) = (crests[0], crests[1]);
-        eprintln!("crest at {x} m: 2D {h2:.5} m at {t2:.4} s, 3D {h3:.5} m at {t3:.4} s");
-        // measured (stop 16): 2D 0.03304 m at 1.2574 s, 3D 0.03331 m (+0.8 %) at 1.2698 s
+        let runs: Vec<(f64, f64)> = (0..9)
+            .map(|k| {
+                let tolerance = 5e-9 * 4f64.powf(k as f64 / 8.0);
+                crest(&coarse_records(2, &[[x, 0.0]], tolerance)[0]).unwrap()
+            })
+            .collect();
+        let n = runs.len() as f64;
+        let t2 = runs.iter().map(|r| r.0).sum::<f64>() / n;
+        let h2 = runs.iter().map(|r| r.1).sum::<f64>() / n;
+        let width = coarse_case(3).tank.width;
+        let stations: Vec<[f64; 2]> = [0.3, 0.4, 0.5, 0.6, 0.7]
+            .iter()
+            .map(|f| [x, f * width])
+            .collect();
+        let records = coarse_records(3, &stations, SolverParams::default().tolerance);
+        let mean: Vec<(f64, f64)> = (0..records[0].len())
+            .map(|k| {
+                let eta = records.iter().map(|r| r[k].1).sum::<f64>() / records.len() as f64;
+                (records[0][k].0, eta)
+            })
+            .collect();
+        let (t3, h3) = crest(&mean).unwrap();
+        let each: Vec<f64> = records.iter().map(|r| crest(r).unwrap().1).collect();
+        eprintln!(
+            "crest at {x} m: 2D {h2:.5} m at {t2:.4} s (mean of {runs:?}), 3D {h3:.5} m at \
+             {t3:.4} s (gauges across the width {each:?})"
+        );
+        // measured (stop 40, the coarsest solve by its inverse): 2D 0.03329 m (nine runs),
+        // 3D 0.03423 m (+2.8 %); stop 16, one run each on the centre line: 2D 0.03304 m at
+        // 1.2574 s, 3D 0.03331 m (+0.8 %) at 1.2698 s
         assert!(
             (h3 / h2 - 1.0).abs() < 0.05,
             "3D crest {h3} vs 2D {h2} within 5 %"
         );
         assert!((t3 - t2).abs() < 0.05, "3D crest time {t3} vs 2D {t2}");
+        for (s, h) in stations.iter().zip(&each) {
+            assert!(
+                (h / h3 - 1.0).abs() < 0.05,
+                "the crest {h} m at y = {} m within 5 % of the width's {h3} m",
+                s[1]
+            );
+        }
     })
 }
