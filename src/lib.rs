@@ -40,5 +40,6 @@ pub mod step;
 pub mod timing;
 pub mod validate;
 pub mod waves;
+pub mod weights;
 
 pub use error::{CaseError, RunError};

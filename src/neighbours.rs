@@ -7,8 +7,10 @@
 //! AVX2 (the same pairs and bits as one at a time).
 
 use crate::dim::Vector;
+use crate::kernel::Kernel;
 use crate::pieces;
 use crate::rows::RowBuilder;
+use crate::weights::PairWeights;
 use rayon::prelude::*;
 
 /// The precision a listed distance is stored in (each computed in double precision and
@@ -28,6 +30,9 @@ pub struct NeighbourList {
     /// pair fewer: the list is the largest array of a run); read through
     /// [`NeighbourList::dist`].
     pub r: Vec<Distance>,
+    /// The kernel weights of the pairs, once [`NeighbourList::weigh`] made them (forgotten
+    /// when the list or its distances change).
+    weights: PairWeights,
     // reusable buffers
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
@@ -65,6 +70,65 @@ impl NeighbourList {
             .iter()
             .zip(&self.r[q])
             .map(|(&j, &r)| (j as usize, f64::from(r)))
+    }
+
+    /// The neighbours of particle i with their distances and weights, `(j, r_ij, W(r_ij))`,
+    /// of kernel `k`: cached by [`NeighbourList::weigh`], else computed here.
+    #[inline(always)]
+    pub fn of_w<'a>(
+        &'a self,
+        i: usize,
+        k: &'a Kernel,
+    ) -> impl Iterator<Item = (usize, f64, f64)> + 'a {
+        let q = self.range(i);
+        let cached = self.weights.w_of(k).map(|w| &w[q.clone()]);
+        self.pairs_with(q, cached, move |r| k.w(r))
+    }
+
+    /// The neighbours of particle i with `(j, r_ij, W(r_ij) / r_ij^2)` of kernel `k`.
+    #[inline(always)]
+    pub fn of_w_over_r2<'a>(
+        &'a self,
+        i: usize,
+        k: &'a Kernel,
+    ) -> impl Iterator<Item = (usize, f64, f64)> + 'a {
+        let q = self.range(i);
+        let cached = self.weights.w_over_r2_of(k).map(|w| &w[q.clone()]);
+        self.pairs_with(q, cached, move |r| k.w_over_r2(r))
+    }
+
+    #[inline(always)]
+    fn pairs_with<'a>(
+        &'a self,
+        q: std::ops::Range<usize>,
+        cached: Option<&'a [f64]>,
+        weight: impl Fn(f64) -> f64 + 'a,
+    ) -> impl Iterator<Item = (usize, f64, f64)> + 'a {
+        self.j[q.clone()]
+            .iter()
+            .zip(&self.r[q])
+            .enumerate()
+            .map(move |(s, (&j, &r))| {
+                let r = f64::from(r);
+                let w = match cached {
+                    Some(c) => c[s],
+                    None => weight(r),
+                };
+                (j as usize, r, w)
+            })
+    }
+
+    /// Cache the weights of every listed pair for the kernels `small` and `lap`
+    /// ([`PairWeights::weigh`]); until the list or its distances change, [`NeighbourList::of_w`]
+    /// and [`NeighbourList::of_w_over_r2`] read them.
+    pub fn weigh(&mut self, small: &Kernel, lap: &Kernel) {
+        let particles = self.start.len().saturating_sub(1);
+        self.weights.weigh(&self.r, particles, small, lap);
+    }
+
+    /// The cached weights ([`NeighbourList::weigh`]).
+    pub fn weights(&self) -> &PairWeights {
+        &self.weights
     }
 
     /// The distance of listed pair `q` (an index of `range`).
@@ -109,6 +173,7 @@ impl NeighbourList {
         S: Fn(usize) -> bool + Sync,
         A: Fn(usize) -> bool + Sync,
     {
+        self.weights.invalidate();
         let n = pos.len();
         let grid = Grid::<D>::fit(pos, self.radius);
         // counting sort of particles by cell; the absent ones go to a last bucket, which no
@@ -213,6 +278,7 @@ impl NeighbourList {
     /// Recompute the distances of the listed pairs after small moves of the particles: those
     /// of the pairs with a particle that `moved` (the others are the distances as listed).
     pub fn refresh_distances<const D: usize>(&mut self, pos: &[Vector<D>], moved: &[bool]) {
+        self.weights.invalidate();
         let start = &self.start;
         let j = &self.j;
         self.r.par_chunks_mut(4096).enumerate().for_each(|(c, rs)| {

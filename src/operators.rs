@@ -50,7 +50,7 @@ impl<const D: usize> Operators<D> {
     /// Number density n_i (Eq. 8).
     #[inline]
     pub fn number_density(&self, nb: &NeighbourList, i: usize) -> f64 {
-        nb.of(i).fold(0.0, |s, (_, r)| s + self.small.w(r))
+        nb.of_w(i, &self.small).fold(0.0, |s, (_, _, w)| s + w)
     }
 
     /// Divergence of a vector field (Eq. 5).
@@ -76,13 +76,13 @@ impl<const D: usize> Operators<D> {
         include: impl Fn(usize) -> bool,
     ) -> f64 {
         let mut s = 0.0;
-        for (j, r) in nb.of(i) {
+        for (j, r, wr2) in nb.of_w_over_r2(i, &self.small) {
             if !self.small.reaches(r) || !include(j) {
                 continue;
             }
             let rij = dim::sub(&pos[j], &pos[i]);
             let dv = dim::sub(&v[j], &v[i]);
-            s += dim::dot(&dv, &rij) * self.small.w_over_r2(r);
+            s += dim::dot(&dv, &rij) * wr2;
         }
         s * D as f64 / self.n0()
     }
@@ -91,8 +91,7 @@ impl<const D: usize> Operators<D> {
     #[inline]
     pub fn laplacian_vector(&self, nb: &NeighbourList, v: &[Vector<D>], i: usize) -> Vector<D> {
         let mut s = [0.0; D];
-        for (j, r) in nb.of(i) {
-            let w = self.lap.w(r);
+        for (j, _, w) in nb.of_w(i, &self.lap) {
             if w == 0.0 {
                 continue;
             }
@@ -105,8 +104,8 @@ impl<const D: usize> Operators<D> {
     #[inline]
     pub fn laplacian_scalar(&self, nb: &NeighbourList, f: &[f64], i: usize) -> f64 {
         let mut s = 0.0;
-        for (j, r) in nb.of(i) {
-            s += self.lap.w(r) * (f[j] - f[i]);
+        for (j, _, w) in nb.of_w(i, &self.lap) {
+            s += w * (f[j] - f[i]);
         }
         s * self.lap_coefficient()
     }
@@ -115,8 +114,7 @@ impl<const D: usize> Operators<D> {
     #[inline]
     pub fn surface_vector(&self, nb: &NeighbourList, pos: &[Vector<D>], i: usize) -> Vector<D> {
         let mut f = [0.0; D];
-        for (j, r) in nb.of(i) {
-            let w = self.small.w(r);
+        for (j, r, w) in nb.of_w(i, &self.small) {
             if w == 0.0 {
                 continue;
             }
@@ -139,12 +137,11 @@ impl<const D: usize> Operators<D> {
     ) -> Matrix<D> {
         let mut g = [[0.0; D]; D];
         let mut mat = [[0.0; D]; D];
-        for (j, r) in nb.of(i) {
+        for (j, r, wr2) in nb.of_w_over_r2(i, &self.small) {
             if !self.small.reaches(r) || kind[j] != Kind::Fluid {
                 continue;
             }
             let rij = dim::sub(&pos[j], &pos[i]);
-            let wr2 = self.small.w_over_r2(r);
             let dv = dim::sub(&vel[j], &vel[i]);
             for a in 0..D {
                 for b in 0..D {

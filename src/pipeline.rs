@@ -150,6 +150,7 @@ impl<const D: usize> Simulation<D> {
             moved: vec![],
         };
         rebuild_neighbours(&mut sim.nb, &sim.particles, sim.method.wall_pressure);
+        sim.nb.weigh(&sim.ops.small, &sim.ops.lap);
         surface::detect(&sim.ops, &sim.nb, &mut sim.particles, &sim.method.surface);
         Ok(sim)
     }
@@ -188,6 +189,7 @@ impl<const D: usize> Simulation<D> {
         self.nb.start = saved.nb_start;
         self.nb.j = saved.nb_j;
         self.nb.r = saved.nb_r;
+        self.nb.weigh(&self.ops.small, &self.ops.lap);
         self.time = saved.time;
         self.step = saved.step;
         self.stats = saved.stats;
@@ -288,6 +290,8 @@ impl<const D: usize> Simulation<D> {
             }
             laps.lap(&mut self.timing, Stage::Explicit);
         }
+        // the pairs' kernel weights, read by the stages below and the next step's predictor
+        self.nb.weigh(&self.ops.small, &self.ops.lap);
         laps.lap(&mut self.timing, Stage::Neighbours);
         // 5. number density n* and free surface
         surface::detect(&self.ops, &self.nb, &mut self.particles, &m.surface);

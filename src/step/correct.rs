@@ -35,11 +35,10 @@ pub fn pressure_gradient<const D: usize>(
     };
     let mut g = [0.0; D];
     let mut mat = [[0.0; D]; D];
-    for (j, r) in nb.of(i) {
+    for (j, r, wr2) in nb.of_w_over_r2(i, &ops.small) {
         if !ops.small.reaches(r) || !p.carrier[j] {
             continue;
         }
-        let wr2 = ops.small.w_over_r2(r);
         let rij = dim::sub(&p.pos[j], &p.pos[i]);
         let dp = match kind {
             GradientKind::Symmetric => p.pressure[j] + pi,

@@ -261,8 +261,7 @@ impl PressureSystem {
                 };
                 let mut diag_slot = None;
                 let mut anchor = false;
-                for (j, r) in nb.of(i) {
-                    let w = ops.lap.w(r);
+                for (j, _, w) in nb.of_w(i, &ops.lap) {
                     if w == 0.0 || !p.carrier[j] {
                         continue;
                     }
@@ -353,8 +352,7 @@ impl PressureSystem {
                         let lets_go =
                             separate && gn * gn < 0.25 * dim::dot(&inp.gravity, &inp.gravity);
                         let mut s = 0.0;
-                        for (j, r) in nb.of(i) {
-                            let w = ops.lap.w(r);
+                        for (j, _, w) in nb.of_w(i, &ops.lap) {
                             if w == 0.0 || !p.carrier[j] {
                                 continue;
                             }
@@ -403,9 +401,9 @@ impl PressureSystem {
                     }
                     // the known pressures of the surface neighbours (a_ij P_j moved to the right)
                     if with_heads && anchored[u].load(Ordering::Relaxed) {
-                        for (j, r) in nb.of(i) {
+                        for (j, r, w) in nb.of_w(i, &ops.lap) {
                             if ops.lap.reaches(r) && p.carrier[j] && unknown[j] == NONE {
-                                *b += coef * ops.lap.w(r) * head[j];
+                                *b += coef * w * head[j];
                             }
                         }
                     }

@@ -46,12 +46,12 @@ pub fn shift<const D: usize>(
             let mut grad_c = [0.0; D];
             let mut near_surface = pr.surface[i];
             let xi = pr.pos[i];
-            for (j, r) in nb.of(i) {
+            for (j, r, wr2) in nb.of_w_over_r2(i, &ops.small) {
                 if !ops.small.reaches(r) {
                     continue;
                 }
                 let rij = dim::sub(&pr.pos[j], &xi);
-                dim::axpy(&mut grad_c, ops.small.w_over_r2(r), &rij);
+                dim::axpy(&mut grad_c, wr2, &rij);
                 // every term read (no short circuit): a surface neighbour is no branch
                 near_surface |=
                     band_includes_neighbours & pr.surface[j] & (pr.kind[j] == Kind::Fluid);

@@ -37,8 +37,7 @@ pub fn smooth<const D: usize>(
         .for_each(|(i, out)| {
             let mut v = vel[i];
             if kind[i] == Kind::Fluid {
-                for (j, r) in nb.of(i) {
-                    let w = ops.small.w(r);
+                for (j, _, w) in nb.of_w(i, &ops.small) {
                     if kind[j] != Kind::Fluid || w <= 0.0 {
                         continue;
                     }
