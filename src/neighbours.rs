@@ -122,8 +122,13 @@ impl NeighbourList {
     /// ([`PairWeights::weigh`]); until the list or its distances change, [`NeighbourList::of_w`]
     /// and [`NeighbourList::of_w_over_r2`] read them.
     pub fn weigh(&mut self, small: &Kernel, lap: &Kernel) {
-        let particles = self.start.len().saturating_sub(1);
-        self.weights.weigh(&self.r, particles, small, lap);
+        self.weigh_within(small, lap, crate::weights::MAX_CACHED_BYTES);
+    }
+
+    /// [`NeighbourList::weigh`] with the memory bound `max_bytes` in place of
+    /// [`crate::weights::MAX_CACHED_BYTES`].
+    pub fn weigh_within(&mut self, small: &Kernel, lap: &Kernel, max_bytes: usize) {
+        self.weights.weigh(&self.r, small, lap, max_bytes);
     }
 
     /// The cached weights ([`NeighbourList::weigh`]).

@@ -9,12 +9,13 @@ use crate::kernel::Kernel;
 use crate::neighbours::Distance;
 use rayon::prelude::*;
 
-/// The most memory the cached weights may take, in bytes a particle: 256, 16 pairs of the small
-/// kernel (8 bytes each of W and W / r^2). A 2D list at the radius 2.1 l0 holds about 10 pairs
-/// a particle (the dam break's: 10.1, 160 bytes); a 3D one about 25 or more, so a 3D run
-/// computes each weight where it is read and keeps its memory (0.87 KiB a particle at 10^6,
-/// BENCHMARKS.md) within issue 6's 1 KiB.
-pub const MAX_BYTES_PER_PARTICLE: usize = 256;
+/// The most memory the cached weights may take: 64 MiB, 4 Mi pairs of the small kernel (8
+/// bytes each of W and W / r^2), or 2.8 Mi with the Laplacian's own. A 2D run of 10^5
+/// particles lists about 10^6 pairs at the radius 2.1 l0 (the paper's full case: 17 MB); a 3D
+/// run of 10^6 particles some 2 x 10^7, which would add about 0.3 KiB a particle to its 0.87
+/// (BENCHMARKS.md, stop 39; issue 6's bound is 1 KiB), so such a run computes each weight
+/// where it is read.
+pub const MAX_CACHED_BYTES: usize = 64 << 20;
 
 /// Pairs a parallel task weighs.
 const CHUNK: usize = 4096;
@@ -38,12 +39,12 @@ impl PairWeights {
         self.lap = None;
     }
 
-    /// Weigh the listed distances `r` of a list of `particles` with `small` and `lap` (none
-    /// where that would take more than [`MAX_BYTES_PER_PARTICLE`]).
-    pub fn weigh(&mut self, r: &[Distance], particles: usize, small: &Kernel, lap: &Kernel) {
+    /// Weigh the listed distances `r` with `small` and `lap` (none where that would take more
+    /// than `max_bytes`, [`MAX_CACHED_BYTES`] in a run).
+    pub fn weigh(&mut self, r: &[Distance], small: &Kernel, lap: &Kernel, max_bytes: usize) {
         self.invalidate();
         let bytes_per_pair = if lap == small { 16 } else { 24 };
-        if r.len() * bytes_per_pair > MAX_BYTES_PER_PARTICLE * particles {
+        if r.len() * bytes_per_pair > max_bytes {
             for v in [&mut self.w, &mut self.w_over_r2, &mut self.lap_w] {
                 *v = Vec::new();
             }
@@ -183,7 +184,6 @@ mod tests {
     #[test]
     fn cached_weights_are_the_kernels_own_to_the_bit() {
         for kind in [KernelKind::Modified, KernelKind::Standard] {
-            // radius 1.5: about 8 pairs a particle, within the memory bound with three arrays
             let (small, lap) = (Kernel::new(kind, 1.5), Kernel::new(kind, 1.45));
             for lap in [small, lap] {
                 let mut nb = NeighbourList::new(1.5);
@@ -231,17 +231,17 @@ mod tests {
 
     #[test]
     fn a_list_beyond_the_memory_bound_is_not_cached_and_reads_the_same() {
-        // at the radius 4.1 a 2D lattice lists about 52 pairs a particle: 830 bytes of weights
-        let (small, lap) = (
-            Kernel::new(KernelKind::Modified, 4.1),
-            Kernel::new(KernelKind::Modified, 4.1),
-        );
-        let mut nb = NeighbourList::new(4.1);
-        nb.rebuild(&lattice(20));
-        assert!(nb.pairs() * 16 > super::MAX_BYTES_PER_PARTICLE * 400);
-        let before = read(&nb, &small, &lap);
-        nb.weigh(&small, &lap);
+        let small = Kernel::new(KernelKind::Modified, 2.1);
+        let mut nb = NeighbourList::new(2.1);
+        nb.rebuild(&lattice(12));
+        let before = read(&nb, &small, &small);
+        // a bound one pair short of the list's 16 bytes a pair
+        nb.weigh_within(&small, &small, 16 * nb.pairs() - 1);
         assert!(!nb.weights().is_cached());
-        assert_eq!(before, read(&nb, &small, &lap));
+        assert_eq!(before, read(&nb, &small, &small));
+        // and one that holds them
+        nb.weigh_within(&small, &small, 16 * nb.pairs());
+        assert!(nb.weights().is_cached());
+        assert_eq!(before, read(&nb, &small, &small));
     }
 }
