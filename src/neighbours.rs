@@ -98,24 +98,18 @@ impl NeighbourList {
     }
 
     #[inline(always)]
-    fn pairs_with<'a>(
+    fn pairs_with<'a, F: Fn(f64) -> f64 + 'a>(
         &'a self,
         q: std::ops::Range<usize>,
         cached: Option<&'a [f64]>,
-        weight: impl Fn(f64) -> f64 + 'a,
-    ) -> impl Iterator<Item = (usize, f64, f64)> + 'a {
-        self.j[q.clone()]
-            .iter()
-            .zip(&self.r[q])
-            .enumerate()
-            .map(move |(s, (&j, &r))| {
-                let r = f64::from(r);
-                let w = match cached {
-                    Some(c) => c[s],
-                    None => weight(r),
-                };
-                (j as usize, r, w)
-            })
+        weight: F,
+    ) -> WeightedPairs<'a, F> {
+        WeightedPairs {
+            j: self.j[q.clone()].iter(),
+            r: self.r[q].iter(),
+            w: cached.unwrap_or(&[]).iter(),
+            weight,
+        }
     }
 
     /// Cache the weights of every listed pair for the kernels `small` and `lap`
@@ -301,6 +295,30 @@ impl NeighbourList {
                 }
             }
         });
+    }
+}
+
+/// The pairs of one particle with their weights: read from the cache where it holds them
+/// (`w` as long as the pairs), else computed by `weight` (`w` empty).
+pub struct WeightedPairs<'a, F> {
+    j: std::slice::Iter<'a, u32>,
+    r: std::slice::Iter<'a, Distance>,
+    w: std::slice::Iter<'a, f64>,
+    weight: F,
+}
+
+impl<F: Fn(f64) -> f64> Iterator for WeightedPairs<'_, F> {
+    type Item = (usize, f64, f64);
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<(usize, f64, f64)> {
+        let j = *self.j.next()?;
+        let r = f64::from(*self.r.next()?);
+        let w = match self.w.next() {
+            Some(&w) => w,
+            None => (self.weight)(r),
+        };
+        Some((j as usize, r, w))
     }
 }
 
