@@ -12,8 +12,9 @@ use rayon::prelude::*;
 /// The most memory the cached weights may take: 64 MiB, 4 Mi pairs of the small kernel (8
 /// bytes each of W and W / r^2), or 2.8 Mi with the Laplacian's own. A 2D run of 10^5
 /// particles lists about 10^6 pairs at the radius 2.1 l0 (the paper's full case: 17 MB); a 3D
-/// run of 10^6 particles some 2 x 10^7, which would add about 0.3 KiB a particle to its 0.87
-/// (BENCHMARKS.md, stop 39; issue 6's bound is 1 KiB), so such a run computes each weight
+/// run of 10^6 particles lists more than the bound holds (at 15 pairs a particle, the 3D dam
+/// break's at 81,201 particles, the weights would add 0.23 KiB a particle to its 0.87:
+/// BENCHMARKS.md, stop 39; issue 6's bound is 1 KiB), so such a run computes each weight
 /// where it is read.
 pub const MAX_CACHED_BYTES: usize = 64 << 20;
 
