@@ -80,9 +80,7 @@ impl NeighbourList {
         i: usize,
         k: &'a Kernel,
     ) -> impl Iterator<Item = (usize, f64, f64)> + 'a {
-        let q = self.range(i);
-        let cached = self.weights.w_of(k).map(|w| &w[q.clone()]);
-        self.pairs_with(q, cached, move |r| k.w(r))
+        self.weighted(i, self.weights.w_of(k), move |r| k.w(r))
     }
 
     /// The neighbours of particle i with `(j, r_ij, W(r_ij) / r_ij^2)` of kernel `k`.
@@ -92,22 +90,23 @@ impl NeighbourList {
         i: usize,
         k: &'a Kernel,
     ) -> impl Iterator<Item = (usize, f64, f64)> + 'a {
-        let q = self.range(i);
-        let cached = self.weights.w_over_r2_of(k).map(|w| &w[q.clone()]);
-        self.pairs_with(q, cached, move |r| k.w_over_r2(r))
+        self.weighted(i, self.weights.w_over_r2_of(k), move |r| k.w_over_r2(r))
     }
 
+    /// The pairs of particle i with the weights of `cache` (all the list's pairs), or of
+    /// `weight` where there is none.
     #[inline(always)]
-    fn pairs_with<'a, F: Fn(f64) -> f64 + 'a>(
+    fn weighted<'a, F: Fn(f64) -> f64 + 'a>(
         &'a self,
-        q: std::ops::Range<usize>,
-        cached: Option<&'a [f64]>,
+        i: usize,
+        cache: Option<&'a [f64]>,
         weight: F,
     ) -> WeightedPairs<'a, F> {
+        let q = self.range(i);
         WeightedPairs {
             j: self.j[q.clone()].iter(),
+            w: cache.map_or(&[][..], |c| &c[q.clone()]).iter(),
             r: self.r[q].iter(),
-            w: cached.unwrap_or(&[]).iter(),
             weight,
         }
     }

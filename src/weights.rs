@@ -194,6 +194,16 @@ mod tests {
                 assert!(nb.weights().is_cached());
                 let cached = read(&nb, &small, &lap);
                 assert_eq!(computed.len(), nb.pairs());
+                // the iterators read the cache (the pairs in the list's order)
+                let wt = nb.weights();
+                let (w, wr2, wl) = (
+                    wt.w_of(&small).unwrap(),
+                    wt.w_over_r2_of(&small).unwrap(),
+                    wt.w_of(&lap).unwrap(),
+                );
+                for (q, b) in cached.iter().enumerate() {
+                    assert_eq!((b.2, b.3, b.4), (w[q], wr2[q], wl[q]));
+                }
                 for (a, b) in computed.iter().zip(&cached) {
                     assert_eq!(a.0, b.0);
                     assert_eq!(a.1.to_bits(), b.1.to_bits());

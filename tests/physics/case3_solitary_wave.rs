@@ -188,8 +188,9 @@ fn coarse_records(dim: u8, stations: &[[f64; 2]], tolerance: f64) -> Vec<Vec<(f6
 /// So the 2D crest compared with is the mean of nine 2D runs (tolerances 5e-9 to 2e-8, 1.3 s
 /// each) and the 3D one the crest of the five gauges' mean elevation in the default's run: the
 /// difference then has a standard deviation of about 1.4 %, and the 5 % bound is more than
-/// three of them from the ensembles' 0.3 %. Each gauge's crest is the mean's to 5 % (the wave
-/// is uniform across the tank; within 1.5 % in the runs above).
+/// three of them from the ensembles' 0.3 %. Each gauge's crest is the mean's to 3 % (the wave
+/// is uniform across the tank; at most 1.4 % off in the six runs above, 0.7 % in the
+/// default's).
 #[test]
 fn three_d_tank_gauges_across_the_width_match_2d() {
     crate::common::on_one_thread(|| {
@@ -231,8 +232,8 @@ fn three_d_tank_gauges_across_the_width_match_2d() {
         assert!((t3 - t2).abs() < 0.05, "3D crest time {t3} vs 2D {t2}");
         for (s, h) in stations.iter().zip(&each) {
             assert!(
-                (h / h3 - 1.0).abs() < 0.05,
-                "the crest {h} m at y = {} m within 5 % of the width's {h3} m",
+                (h / h3 - 1.0).abs() < 0.03,
+                "the crest {h} m at y = {} m within 3 % of the width's {h3} m",
                 s[1]
             );
         }

@@ -25,7 +25,6 @@ impl DenseCholesky {
         self.n = n;
         self.l.clear();
         self.l.resize(n * n, 0.0);
-        self.inv.clear();
         for i in 0..n {
             for (j, v) in a.row(i) {
                 let j = j as usize;
