@@ -1,9 +1,14 @@
 //! `mps bench`: time a case's time loop (no output written) for several thread counts, in
-//! rounds whose order alternates, with the medians and the speed-up of each round.
+//! rounds whose order alternates, with the medians and the speed-up of each round; from the
+//! case's initial state, or from a run folder's newest checkpoint (`--from`: a later phase of
+//! the flow, such as an impact).
 
+use crate::RunError;
 use crate::case::Case;
-use crate::pipeline::Simulation;
+use crate::checkpoint;
+use crate::pipeline::{RunStats, Simulation};
 use crate::timing::StageTimes;
+use std::path::Path;
 use std::time::Instant;
 
 /// What one timed run measured.
@@ -13,6 +18,9 @@ pub struct BenchResult {
     /// The round it ran in (0-based; `bench`'s `rounds`).
     pub round: usize,
     pub particles: usize,
+    /// The simulated time the timed steps start from (0, or the checkpoint's).
+    pub start_time: f64,
+    /// The timed steps (after the checkpoint's, with `--from`).
     pub steps: usize,
     pub wall_s: f64,
     /// CPU time of the process over the loop, all threads (on a shared machine the wall time
@@ -47,12 +55,48 @@ pub fn process_cpu_seconds() -> f64 {
     tv(u.ru_utime) + tv(u.ru_stime)
 }
 
+/// Put the newest intact checkpoint of run folder `dir` into `sim` (a fresh simulation of the
+/// same case: the same particles; its method may differ), with its totals cleared so that what
+/// follows counts only the timed steps.
+fn start_from<const D: usize>(sim: &mut Simulation<D>, dir: &Path) -> Result<(), RunError> {
+    let refuse = |message: String| RunError::BenchFrom {
+        dir: dir.to_path_buf(),
+        message,
+    };
+    let (path, ck, _) =
+        checkpoint::load_latest(dir, checkpoint::decode::<D>).map_err(|skipped| {
+            refuse(if skipped.is_empty() {
+                format!("no checkpoint in {}", checkpoint::folder(dir).display())
+            } else {
+                format!("no intact checkpoint: {}", skipped.join("; "))
+            })
+        })?;
+    sim.restore(ck.sim)
+        .map_err(|m| refuse(format!("{}: {m}", path.display())))?;
+    sim.stats = RunStats::default();
+    Ok(())
+}
+
 fn time_loop<const D: usize>(
     case: &Case,
+    from: Option<&Path>,
     threads: usize,
     round: usize,
-) -> Result<BenchResult, crate::RunError> {
-    let mut sim = Simulation::<D>::new(case);
+) -> Result<BenchResult, RunError> {
+    let mut sim = Simulation::<D>::try_new(case)?;
+    if let Some(dir) = from {
+        start_from(&mut sim, dir)?;
+        if sim.time >= case.end_time - 1e-12 {
+            return Err(RunError::BenchFrom {
+                dir: dir.to_path_buf(),
+                message: format!(
+                    "its newest checkpoint is at t = {} s, not before the case's end_time {} s (give a later one: --set end_time=...)",
+                    sim.time, case.end_time
+                ),
+            });
+        }
+    }
+    let (start_time, first_step) = (sim.time, sim.step);
     let started = Instant::now();
     let cpu0 = process_cpu_seconds();
     while sim.time < case.end_time - 1e-12 {
@@ -63,14 +107,16 @@ fn time_loop<const D: usize>(
     let wall_s = started.elapsed().as_secs_f64();
     let cpu_s = process_cpu_seconds() - cpu0;
     let particles = sim.particles.len();
+    let steps = sim.step - first_step;
     Ok(BenchResult {
         threads,
         round,
         particles,
-        steps: sim.step,
+        start_time,
+        steps,
         wall_s,
         cpu_s,
-        us_per_particle_step: 1e6 * wall_s / (particles as f64 * sim.step.max(1) as f64),
+        us_per_particle_step: 1e6 * wall_s / (particles as f64 * steps.max(1) as f64),
         ppe_iterations_mean: sim.stats.ppe_iterations_mean(),
         ppe_iterations_max: sim.stats.ppe_iterations_max,
         stages: sim.timing,
@@ -81,14 +127,17 @@ fn time_loop<const D: usize>(
 
 /// Run the case once per thread count in each of `rounds` rounds (at least one). The thread
 /// counts run in the given order in even rounds and in reverse in odd ones, so that a machine
-/// whose speed drifts over minutes does not favour one count. `done` sees each result as its
-/// run ends; the results are returned in the order run.
+/// whose speed drifts over minutes does not favour one count. Each run starts from the case's
+/// initial state, or with `from` (a run folder of the same case) from its newest intact
+/// checkpoint. `done` sees each result as its run ends; the results are returned in the order
+/// run.
 pub fn bench(
     case: &Case,
+    from: Option<&Path>,
     threads: &[usize],
     rounds: usize,
     mut done: impl FnMut(&BenchResult),
-) -> Result<Vec<BenchResult>, crate::RunError> {
+) -> Result<Vec<BenchResult>, RunError> {
     let mut runs = Vec::with_capacity(rounds.max(1) * threads.len());
     for round in 0..rounds.max(1) {
         for t in round_order(threads, round) {
@@ -97,8 +146,8 @@ pub fn bench(
                 .build()
                 .expect("a thread pool");
             let r = pool.install(|| match case.dim {
-                2 => time_loop::<2>(case, t, round),
-                _ => time_loop::<3>(case, t, round),
+                2 => time_loop::<2>(case, from, t, round),
+                _ => time_loop::<3>(case, from, t, round),
             })?;
             done(&r);
             runs.push(r);
@@ -220,6 +269,7 @@ mod tests {
             threads,
             round,
             particles: 1000,
+            start_time: 0.0,
             steps: 10,
             wall_s: us * 1e-6 * 1e4,
             cpu_s: us * 1e-6 * 1e4 * threads as f64,

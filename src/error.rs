@@ -63,6 +63,9 @@ pub enum RunError {
     /// `--restart`: no usable checkpoint, or one that belongs to another case.
     #[error("cannot restart from {dir}: {message}")]
     Restart { dir: PathBuf, message: String },
+    /// `mps bench --from`: no usable checkpoint, or one this case cannot start from.
+    #[error("cannot bench from {dir}: {message}")]
+    BenchFrom { dir: PathBuf, message: String },
 }
 
 impl RunError {

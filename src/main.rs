@@ -52,8 +52,13 @@ enum Command {
     },
     /// Time a case's time loop (no output) for the given thread counts.
     Bench {
-        /// A preset name or a case file.
-        case: String,
+        /// A preset name or a case file; with --from, the run folder's case.toml.
+        #[arg(required_unless_present = "from", conflicts_with = "from")]
+        case: Option<String>,
+        /// Time from this run folder's newest intact checkpoint (a later phase of the flow)
+        /// to the case's end_time; --set may change the method, not the particles.
+        #[arg(long, value_name = "DIR")]
+        from: Option<PathBuf>,
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
         /// Thread counts, comma separated.
@@ -329,11 +334,26 @@ fn main() -> ExitCode {
         }
         Command::Bench {
             case,
+            from,
             set,
             threads,
             repeat,
         } => {
-            let c = match load(&case, &set) {
+            let spec = match (&case, &from) {
+                (Some(c), _) => c.clone(),
+                (None, Some(dir)) => dir.join("case.toml").display().to_string(),
+                (None, None) => unreachable!("clap requires a case or --from"),
+            };
+            if let Some(dir) = &from
+                && !dir.join("case.toml").is_file()
+            {
+                eprintln!(
+                    "error: cannot bench from {}: not a run folder (no case.toml)",
+                    dir.display()
+                );
+                return ExitCode::from(2);
+            }
+            let c = match load(&spec, &set) {
                 Ok(c) => c,
                 Err(e) => {
                     eprintln!("error: {e}");
@@ -347,10 +367,21 @@ fn main() -> ExitCode {
                 readable(c.l0),
                 readable(c.end_time)
             );
-            println!(
-                "threads  particles  steps  wall_s  us/particle-step  PPE iter mean  max  cpu_s  cpu us/particle-step"
-            );
+            let mut header = true;
             let row = |r: &mps::bench::BenchResult| {
+                if header {
+                    if let Some(dir) = &from {
+                        println!(
+                            "from the checkpoint at t = {} s in {} (the steps after it)",
+                            readable(r.start_time),
+                            dir.display()
+                        );
+                    }
+                    println!(
+                        "threads  particles  steps  wall_s  us/particle-step  PPE iter mean  max  cpu_s  cpu us/particle-step"
+                    );
+                    header = false;
+                }
                 println!(
                     "{:>7}  {:>9}  {:>5}  {:>6.2}  {:>16.3}  {:>13.1}  {:>3}  {:>5.2}  {:>20.3}",
                     r.threads,
@@ -364,7 +395,7 @@ fn main() -> ExitCode {
                     r.cpu_us_per_particle_step()
                 );
             };
-            match mps::bench::bench(&c, &threads, repeat as usize, row) {
+            match mps::bench::bench(&c, from.as_deref(), &threads, repeat as usize, row) {
                 Ok(rows) => {
                     let summary = mps::bench::summarise(&rows);
                     let split_of: Vec<&mps::bench::BenchResult> = if repeat > 1 {

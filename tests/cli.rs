@@ -720,6 +720,133 @@ fn bench_rounds_alternate_their_order_and_give_the_same_steps() {
     assert!(text(&o.stderr).contains("--repeat"), "{}", text(&o.stderr));
 }
 
+/// The steps column of a bench's first run (the line after the header).
+fn bench_steps(out: &str) -> usize {
+    let lines: Vec<&str> = out.lines().collect();
+    let at = lines
+        .iter()
+        .position(|l| l.starts_with("threads  particles"))
+        .unwrap_or_else(|| panic!("no header in\n{out}"));
+    let row: Vec<&str> = lines[at + 1].split_whitespace().collect();
+    row[2]
+        .parse()
+        .unwrap_or_else(|_| panic!("no steps in\n{out}"))
+}
+
+/// `mps bench --from DIR` continues the run from its newest checkpoint: it times exactly the
+/// steps of the whole bench after the checkpoint's (the run's steps aim at its end alone, as
+/// a bench's do, and a restart is the same simulation to the bit, so the step counts agree
+/// exactly), says where it started, and refuses a folder that is not a run, a checkpoint at or
+/// after the end time, and a case given beside it.
+#[test]
+fn bench_from_a_checkpoint_times_the_steps_after_it() {
+    let s = scratch_dir("bench-from");
+    let run = s.path("run");
+    let coarse = ["--set", "l0=0.02", "--threads", "1"];
+    let o = mps(
+        &[
+            &["run", "dam-break-lobovsky", "--set", "end_time=0.08"][..],
+            &[
+                "--set",
+                "output.interval=0.08",
+                "--set",
+                "output.snapshot_times=[]",
+            ],
+            &[
+                "--set",
+                "output.checkpoint_steps=7",
+                "--out",
+                run.to_str().unwrap(),
+            ],
+            &coarse,
+        ]
+        .concat(),
+        &s.0,
+    );
+    assert!(o.status.success(), "run failed:\n{}", text(&o.stderr));
+    let newest = std::fs::read_dir(run.join("checkpoints"))
+        .expect("checkpoints")
+        .filter_map(|e| {
+            let name = e.ok()?.file_name().into_string().ok()?;
+            name.strip_prefix("checkpoint_")?
+                .strip_suffix(".mpsck")?
+                .parse::<usize>()
+                .ok()
+        })
+        .max()
+        .expect("a checkpoint");
+    assert!(newest > 0, "checkpoint at step {newest}");
+    let whole = mps(
+        &[
+            &["bench", "dam-break-lobovsky", "--set", "end_time=0.08"][..],
+            &coarse,
+        ]
+        .concat(),
+        &s.0,
+    );
+    assert!(whole.status.success(), "{}", text(&whole.stderr));
+    let from = mps(
+        &[
+            &[
+                "bench",
+                "--from",
+                run.to_str().unwrap(),
+                "--set",
+                "end_time=0.08",
+            ][..],
+            &coarse,
+        ]
+        .concat(),
+        &s.0,
+    );
+    assert!(from.status.success(), "{}", text(&from.stderr));
+    let (whole, from) = (text(&whole.stdout), text(&from.stdout));
+    assert!(from.contains("from the checkpoint at t = "), "{from}");
+    assert_eq!(
+        bench_steps(&from),
+        bench_steps(&whole) - newest,
+        "{whole}\n{from}"
+    );
+    // refused in words: not a run folder; a checkpoint not before the end; a case beside it
+    let o = mps(&["bench", "--from", s.0.to_str().unwrap()], &s.0);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("not a run folder"),
+        "{}",
+        text(&o.stderr)
+    );
+    let o = mps(
+        &[
+            "bench",
+            "--from",
+            run.to_str().unwrap(),
+            "--set",
+            "end_time=0.001",
+            "--threads",
+            "1",
+        ],
+        &s.0,
+    );
+    assert!(!o.status.success());
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("cannot bench from") && err.contains("end_time"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    let o = mps(
+        &[
+            "bench",
+            "dam-break-lobovsky",
+            "--from",
+            run.to_str().unwrap(),
+        ],
+        &s.0,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("--from"), "{}", text(&o.stderr));
+}
+
 #[test]
 fn plate_preset_runs_coarse_with_force_probe_and_snapshot() {
     let s = scratch_dir("plate-run");
