@@ -8,7 +8,7 @@ use mps::output::readable;
 use mps::run::{Progress, RunOptions, run_case};
 use mps::validate::Level;
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize};
@@ -132,6 +132,35 @@ enum Command {
 /// Load a preset or file, apply overrides, resolve and validate.
 fn load(spec: &str, sets: &[String]) -> Result<mps::case::Case, mps::CaseError> {
     case::load_spec(spec, sets)
+}
+
+/// The case of a command given a case (a preset or a file) or a run folder (`--restart`,
+/// `--from`; its case.toml unless a case is given too), with the `--set`s on top. A folder
+/// that is not a run's, or a refused case, is said in words and gives exit code 2.
+fn case_or_run(
+    case: Option<&str>,
+    run_dir: Option<&Path>,
+    verb: &str,
+    sets: &[String],
+) -> Result<mps::case::Case, ExitCode> {
+    if let Some(dir) = run_dir
+        && !dir.join("case.toml").is_file()
+    {
+        eprintln!(
+            "error: cannot {verb} from {}: not a run folder (no case.toml)",
+            dir.display()
+        );
+        return Err(ExitCode::from(2));
+    }
+    let spec = match (case, run_dir) {
+        (Some(c), _) => c.to_string(),
+        (None, Some(dir)) => dir.join("case.toml").display().to_string(),
+        (None, None) => unreachable!("clap requires a case or a run folder"),
+    };
+    load(&spec, sets).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(2)
+    })
 }
 
 /// SIGINT and SIGTERM set the returned flag to their number (the run checkpoints and stops);
@@ -339,26 +368,9 @@ fn main() -> ExitCode {
             threads,
             repeat,
         } => {
-            let spec = match (&case, &from) {
-                (Some(c), _) => c.clone(),
-                (None, Some(dir)) => dir.join("case.toml").display().to_string(),
-                (None, None) => unreachable!("clap requires a case or --from"),
-            };
-            if let Some(dir) = &from
-                && !dir.join("case.toml").is_file()
-            {
-                eprintln!(
-                    "error: cannot bench from {}: not a run folder (no case.toml)",
-                    dir.display()
-                );
-                return ExitCode::from(2);
-            }
-            let c = match load(&spec, &set) {
+            let c = match case_or_run(case.as_deref(), from.as_deref(), "bench", &set) {
                 Ok(c) => c,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
+                Err(code) => return code,
             };
             println!(
                 "case {} ({}D, l0 = {} m, to {} s)",
@@ -502,26 +514,9 @@ fn run_command(
     threads: Option<usize>,
     force: bool,
 ) -> ExitCode {
-    let spec = match (&case, &restart) {
-        (Some(c), _) => c.clone(),
-        (None, Some(dir)) => dir.join("case.toml").display().to_string(),
-        (None, None) => unreachable!("clap requires a case or --restart"),
-    };
-    if let Some(dir) = &restart
-        && !dir.join("case.toml").is_file()
-    {
-        eprintln!(
-            "error: cannot restart from {}: not a run folder (no case.toml)",
-            dir.display()
-        );
-        return ExitCode::from(2);
-    }
-    let c = match load(&spec, &set) {
+    let c = match case_or_run(case.as_deref(), restart.as_deref(), "restart", &set) {
         Ok(c) => c,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     let out = restart
         .clone()
