@@ -44,6 +44,56 @@ impl BenchResult {
     }
 }
 
+/// The machine a bench runs on, in one line: the CPU's name, family and model (from
+/// `/proc/cpuinfo` where there is one), the logical CPUs this process may use, and the widest
+/// SIMD the CPU offers against the widest the code's kernels use (AVX2), so that a figure
+/// copied from a bench's output carries its host.
+pub fn host() -> String {
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let info = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+    host_line(&info, cpus, simd())
+}
+
+/// The widest SIMD of the CPU among those the kernels know (AVX-512F, AVX2), or "none".
+fn simd() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            return "AVX-512";
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return "AVX2";
+        }
+    }
+    "none"
+}
+
+/// [`host`]'s line from the text of `/proc/cpuinfo` (its first processor; empty where there is
+/// none), the CPU count and the SIMD found.
+fn host_line(cpuinfo: &str, cpus: usize, simd: &str) -> String {
+    let field = |key: &str| {
+        cpuinfo
+            .lines()
+            .take_while(|l| !l.trim().is_empty())
+            .find_map(|l| {
+                let (k, v) = l.split_once(':')?;
+                (k.trim() == key).then(|| v.trim().to_string())
+            })
+    };
+    let name = field("model name").unwrap_or_else(|| std::env::consts::ARCH.to_string());
+    let family = match (field("cpu family"), field("model")) {
+        (Some(f), Some(m)) => format!(" (family {f}, model {m})"),
+        _ => String::new(),
+    };
+    let used = if simd == "none" {
+        "portable loops"
+    } else {
+        "AVX2 kernels"
+    };
+    let plural = if cpus == 1 { "" } else { "s" };
+    format!("{name}{family}, {cpus} logical CPU{plural}, {simd} ({used})")
+}
+
 /// CPU time (user + system) of the whole process so far, in seconds.
 pub fn process_cpu_seconds() -> f64 {
     // SAFETY: getrusage only writes the struct it is given.
@@ -280,6 +330,25 @@ mod tests {
             stages: StageTimes::default(),
             multigrid: Default::default(),
         }
+    }
+
+    /// The host line names the first processor's CPU, family and model, and says which
+    /// kernels run; without a `/proc/cpuinfo` it still names the architecture.
+    #[test]
+    fn the_host_line_names_the_cpu_and_the_kernels() {
+        let info = "processor\t: 0\nvendor_id\t: AuthenticAMD\ncpu family\t: 26\nmodel\t\t: 2\n\
+                    model name\t: AMD EPYC\n\nprocessor\t: 1\nmodel name\t: Other\n";
+        assert_eq!(
+            host_line(info, 2, "AVX-512"),
+            "AMD EPYC (family 26, model 2), 2 logical CPUs, AVX-512 (AVX2 kernels)"
+        );
+        assert_eq!(
+            host_line("", 1, "none"),
+            format!(
+                "{}, 1 logical CPU, none (portable loops)",
+                std::env::consts::ARCH
+            )
+        );
     }
 
     #[test]

@@ -379,6 +379,7 @@ fn main() -> ExitCode {
                 readable(c.l0),
                 readable(c.end_time)
             );
+            println!("host: {}", mps::bench::host());
             let mut header = true;
             let row = |r: &mps::bench::BenchResult| {
                 if header {

@@ -694,7 +694,18 @@ fn bench_rounds_alternate_their_order_and_give_the_same_steps() {
     assert!(o.status.success(), "bench failed:\n{}", text(&o.stderr));
     let out = text(&o.stdout);
     let lines: Vec<&str> = out.lines().collect();
-    // the runs' rows follow the two header lines, in the order run
+    // the case, then the host: its logical CPUs as many as this process may use
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    assert!(lines[1].starts_with("host: "), "{out}");
+    assert!(
+        lines[1].contains(&format!(
+            ", {cpus} logical CPU{}, ",
+            if cpus == 1 { "" } else { "s" }
+        )),
+        "{out}"
+    );
+    // the runs' rows follow the column header, in the order run
+    let lines = &lines[1..];
     let runs: Vec<Vec<&str>> = lines[2..8]
         .iter()
         .map(|l| l.split_whitespace().collect())
