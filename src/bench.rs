@@ -113,14 +113,8 @@ fn start_from<const D: usize>(sim: &mut Simulation<D>, dir: &Path) -> Result<(),
         dir: dir.to_path_buf(),
         message,
     };
-    let (path, ck, _) =
-        checkpoint::load_latest(dir, checkpoint::decode::<D>).map_err(|skipped| {
-            refuse(if skipped.is_empty() {
-                format!("no checkpoint in {}", checkpoint::folder(dir).display())
-            } else {
-                format!("no intact checkpoint: {}", skipped.join("; "))
-            })
-        })?;
+    let (path, ck, _) = checkpoint::load_latest(dir, checkpoint::decode::<D>)
+        .map_err(|skipped| refuse(checkpoint::none_found(dir, &skipped)))?;
     sim.restore(ck.sim)
         .map_err(|m| refuse(format!("{}: {m}", path.display())))?;
     sim.stats = RunStats::default();

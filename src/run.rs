@@ -315,14 +315,7 @@ fn load_checkpoint<const D: usize>(
             "the case differs from the checkpoint's at key `{}` (a restart continues the same case; start a new run for a changed one)",
             mismatch.unwrap_or_default()
         ))),
-        Err(skipped) if skipped.is_empty() => Err(refuse(format!(
-            "no checkpoint in {}",
-            checkpoint::folder(dir).display()
-        ))),
-        Err(skipped) => Err(refuse(format!(
-            "no intact checkpoint: {}",
-            skipped.join("; ")
-        ))),
+        Err(skipped) => Err(refuse(checkpoint::none_found(dir, &skipped))),
     }
 }
 

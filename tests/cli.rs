@@ -826,6 +826,17 @@ fn bench_from_a_checkpoint_times_the_steps_after_it() {
         "{}",
         text(&o.stderr)
     );
+    // a run folder without checkpoints
+    let bare = s.path("bare");
+    std::fs::create_dir_all(&bare).expect("a folder");
+    std::fs::copy(run.join("case.toml"), bare.join("case.toml")).expect("the case");
+    let o = mps(&["bench", "--from", bare.to_str().unwrap()], &s.0);
+    assert!(!o.status.success());
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("cannot bench from") && err.contains("no checkpoint in"),
+        "{err}"
+    );
     let o = mps(
         &[
             "bench",

@@ -111,6 +111,15 @@ pub fn load_latest<T>(
     Err(skipped)
 }
 
+/// Why [`load_latest`] found no checkpoint in `run_dir`, in words, from the files it skipped.
+pub fn none_found(run_dir: &Path, skipped: &[String]) -> String {
+    if skipped.is_empty() {
+        format!("no checkpoint in {}", folder(run_dir).display())
+    } else {
+        format!("no intact checkpoint: {}", skipped.join("; "))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

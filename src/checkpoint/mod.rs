@@ -7,5 +7,5 @@ mod file;
 mod state;
 
 pub use codec::{DecodeError, Decoder, Encoder};
-pub use file::{FORMAT_VERSION, KEEP, folder, list, load_latest, seal, store, unseal};
+pub use file::{FORMAT_VERSION, KEEP, folder, list, load_latest, none_found, seal, store, unseal};
 pub use state::{Checkpoint, RunProgress, SavedSim, decode, encode, peek};
