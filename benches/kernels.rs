@@ -60,6 +60,25 @@ fn kernels(c: &mut Criterion) {
     g.bench_function("spmv sliced (SELL-4, the solvers' product)", |b| {
         b.iter(|| a.mul(black_box(&x), &mut y))
     });
+    // the same product called from inside a pool, as the solvers call it: from outside,
+    // each call also waits for a worker to wake (on one thread, most of the time measured)
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a thread pool");
+        g.bench_function(format!("spmv sliced in a pool of {threads}"), |b| {
+            b.iter_custom(|iters| {
+                pool.install(|| {
+                    let t = std::time::Instant::now();
+                    for _ in 0..iters {
+                        a.mul(black_box(&x), &mut y);
+                    }
+                    t.elapsed()
+                })
+            })
+        });
+    }
 
     let ids = system.particle.clone();
     for (name, kind) in [
