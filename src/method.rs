@@ -39,7 +39,15 @@ pub enum ParticleOrder {
     /// Morton (Z) order of the neighbour-search cells, each cell's particles in their
     /// previous order.
     Morton,
+    /// The lattice cells in columns [`COLUMN`] cells wide along every horizontal axis, the
+    /// lattice order within a column (x fastest, then y, then up), the columns one after
+    /// another, x fastest: a neighbour one row up is at most `COLUMN` places away in 2D
+    /// (`COLUMN`^2 in 3D), however long the tank.
+    Columns,
 }
+
+/// The width of a column of [`ParticleOrder::Columns`], in lattice cells.
+pub const COLUMN: u64 = 32;
 
 /// Reference pressure subtracted in the difference forms of the gradient.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -1,11 +1,12 @@
 //! Particle reordering along the cells, so that neighbours lie close in memory: the cell index
-//! order of cells one l0 wide on the lattice (the builder's own order, rows then layers), or
-//! the Morton order of the neighbour-search cells. Only the fluid slots are permuted among
+//! order of cells one l0 wide on the lattice (the builder's own order, rows then layers), that
+//! order within columns a few cells wide (for long tanks), or the Morton order of the
+//! neighbour-search cells. Only the fluid slots are permuted among
 //! themselves: solid particles keep their indices, so body member lists and solid probes stay
 //! valid.
 
 use crate::dim::Vector;
-use crate::method::ParticleOrder;
+use crate::method::{COLUMN, ParticleOrder};
 use crate::particles::{Kind, Particles};
 
 /// Interleave the bits of the D cell coordinates (each below 2^(64/D)).
@@ -24,6 +25,23 @@ fn morton<const D: usize>(c: [u64; D]) -> u64 {
 fn cell_index<const D: usize>(c: [u64; D]) -> u64 {
     let bits = 64 / D as u32;
     c.iter().rev().fold(0u64, |key, &ck| (key << bits) | ck)
+}
+
+/// The key of [`ParticleOrder::Columns`] for the cell `c` (each coordinate below 2^(64/D)):
+/// the column of the horizontal coordinates (x fastest), then the vertical coordinate, then
+/// the horizontal ones within the column (x fastest).
+fn column_index<const D: usize>(c: [u64; D]) -> u64 {
+    let bits = 64 / D as u32;
+    let inner = COLUMN.trailing_zeros();
+    let mut key = 0u64;
+    for &ck in c[..D - 1].iter().rev() {
+        key = (key << (bits - inner)) | (ck >> inner);
+    }
+    key = (key << bits) | c[D - 1];
+    for &ck in c[..D - 1].iter().rev() {
+        key = (key << inner) | (ck & (COLUMN - 1));
+    }
+    key
 }
 
 /// What the sort keys are made from: the order and the two cell widths it may use.
@@ -71,7 +89,9 @@ impl Reorder {
         // lattice: cells l0 wide whose centres are the builder's lattice points (k + 1/2) l0,
         // counted from the one holding `lo`; Morton: search cells counted from `lo`
         let (origin, cell) = match how.order {
-            ParticleOrder::Lattice => (lo.map(|v| (v / how.l0).floor() * how.l0), how.l0),
+            ParticleOrder::Lattice | ParticleOrder::Columns => {
+                (lo.map(|v| (v / how.l0).floor() * how.l0), how.l0)
+            }
             ParticleOrder::Morton => (lo, how.search_cell),
         };
         self.slots.clear();
@@ -85,6 +105,7 @@ impl Reorder {
             let key = match how.order {
                 ParticleOrder::Lattice => cell_index(c),
                 ParticleOrder::Morton => morton(c),
+                ParticleOrder::Columns => column_index(c),
             };
             self.keys.push((key, i as u32));
         }
@@ -199,6 +220,32 @@ mod tests {
         assert!(cell_index::<3>([0, 7, 0]) < cell_index::<3>([0, 0, 1]));
     }
 
+    #[test]
+    fn column_index_runs_x_fastest_within_a_column_then_up_then_to_the_next_column() {
+        let w = COLUMN;
+        // 2D: along a row within the column, then up, then the next column
+        assert!(column_index::<2>([w - 2, 0]) < column_index::<2>([w - 1, 0]));
+        assert!(column_index::<2>([w - 1, 0]) < column_index::<2>([0, 1]));
+        assert!(column_index::<2>([w - 1, 1000]) < column_index::<2>([w, 0]));
+        assert!(column_index::<2>([3 * w + 5, 7]) < column_index::<2>([3 * w + 6, 7]));
+        // a row's neighbour one up is w places on in a full column
+        assert_eq!(
+            column_index::<2>([5, 1]) - column_index::<2>([5, 0]),
+            1 << COLUMN.trailing_zeros()
+        );
+        // 3D: x, then y within the column, then up, then the next column along x, then y
+        assert!(column_index::<3>([w - 1, 0, 0]) < column_index::<3>([0, 1, 0]));
+        assert!(column_index::<3>([w - 1, w - 1, 0]) < column_index::<3>([0, 0, 1]));
+        assert!(column_index::<3>([w - 1, w - 1, 500]) < column_index::<3>([w, 0, 0]));
+        assert!(column_index::<3>([50 * w, w - 1, 500]) < column_index::<3>([0, w, 0]));
+        // the largest coordinates keep their order (no bits lost)
+        let top2 = (1u64 << 32) - 1;
+        assert!(column_index::<2>([top2 - 1, top2]) < column_index::<2>([top2, top2]));
+        let top3 = (1u64 << 21) - 1;
+        assert!(column_index::<3>([top3, top3, top3 - 1]) < column_index::<3>([top3, top3, top3]));
+        assert!(column_index::<3>([top3 - w, top3, top3]) < column_index::<3>([top3, top3, 0]));
+    }
+
     fn how(order: ParticleOrder) -> SortKeys {
         SortKeys {
             order,
@@ -209,7 +256,11 @@ mod tests {
 
     #[test]
     fn fluid_is_sorted_and_solids_stay() {
-        for order in [ParticleOrder::Lattice, ParticleOrder::Morton] {
+        for order in [
+            ParticleOrder::Lattice,
+            ParticleOrder::Morton,
+            ParticleOrder::Columns,
+        ] {
             let mut p = Particles::<2>::default();
             // solids at 0 and 3, fluid in reverse spatial order elsewhere
             p.push([5.0, 0.0], Kind::Wall, 0, [0.0, 1.0]);
