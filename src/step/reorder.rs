@@ -31,6 +31,8 @@ fn cell_index<const D: usize>(c: [u64; D]) -> u64 {
 /// the column of the horizontal coordinates (x fastest), then the vertical coordinate, then
 /// the horizontal ones within the column (x fastest).
 fn column_index<const D: usize>(c: [u64; D]) -> u64 {
+    // the coordinate within a column is its low bits
+    const { assert!(COLUMN.is_power_of_two() && COLUMN > 1) };
     let bits = 64 / D as u32;
     let inner = COLUMN.trailing_zeros();
     let mut key = 0u64;
@@ -86,8 +88,9 @@ impl Reorder {
                 }
             }
         }
-        // lattice: cells l0 wide whose centres are the builder's lattice points (k + 1/2) l0,
-        // counted from the one holding `lo`; Morton: search cells counted from `lo`
+        // lattice and columns: cells l0 wide whose centres are the builder's lattice points
+        // (k + 1/2) l0, counted from the one holding `lo`; Morton: search cells counted from
+        // `lo`
         let (origin, cell) = match how.order {
             ParticleOrder::Lattice | ParticleOrder::Columns => {
                 (lo.map(|v| (v / how.l0).floor() * how.l0), how.l0)
