@@ -7,6 +7,7 @@
 //!
 //! `cargo bench --bench host`
 
+use mps::bench::median;
 use std::hint::black_box;
 use std::sync::Barrier;
 use std::time::Instant;
@@ -57,10 +58,6 @@ fn compute(start: &Barrier) -> f64 {
 /// `f` on one thread, then on two at once, each `RUNS` times: the medians of (one alone, the
 /// two summed, the slower of the two).
 fn alone_and_beside(f: impl Fn(&Barrier) -> f64 + Sync) -> (f64, f64, f64) {
-    let median = |mut v: Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
     let (mut one, mut sum, mut slow) = (vec![], vec![], vec![]);
     for _ in 0..RUNS {
         one.push(f(&Barrier::new(1)));
@@ -72,7 +69,7 @@ fn alone_and_beside(f: impl Fn(&Barrier) -> f64 + Sync) -> (f64, f64, f64) {
         sum.push(two[0] + two[1]);
         slow.push(two[0].max(two[1]));
     }
-    (median(one), median(sum), median(slow))
+    (median(&one), median(&sum), median(&slow))
 }
 
 fn main() {
