@@ -87,6 +87,21 @@ impl Solver {
         x: &mut [f64],
         ids: &[u32],
     ) -> Result<SolveReport, SolverError> {
+        self.solve_visiting(params, a, b, x, ids, &mut |_| {})
+    }
+
+    /// [`Solver::solve`], where a `cg-sa` hierarchy built for it aggregates the unknowns in
+    /// the order `order` writes (a permutation of them; left empty: index order). It is
+    /// called only when a hierarchy is built.
+    pub fn solve_visiting(
+        &mut self,
+        params: &SolverParams,
+        a: &SlicedMatrix,
+        b: &[f64],
+        x: &mut [f64],
+        ids: &[u32],
+        order: &mut dyn FnMut(&mut Vec<u32>),
+    ) -> Result<SolveReport, SolverError> {
         match params.kind {
             SolverKind::CgJacobi => {
                 self.jacobi.setup(a)?;
@@ -94,17 +109,17 @@ impl Solver {
             }
             SolverKind::CgAmg | SolverKind::CgSa | SolverKind::Auto => {
                 if self.builds_next(params) {
-                    return self.multigrid(params, a, b, x, ids);
+                    return self.multigrid(params, a, b, x, ids, order);
                 }
                 // a carried hierarchy that fails is rebuilt for this system, and the solve
                 // repeated from the same initial guess
                 self.x0.clear();
                 self.x0.extend_from_slice(x);
-                self.multigrid(params, a, b, x, ids).or_else(|_| {
+                self.multigrid(params, a, b, x, ids, order).or_else(|_| {
                     self.amg.carry.invalidate();
                     self.sa.carry.invalidate();
                     x.copy_from_slice(&self.x0);
-                    self.multigrid(params, a, b, x, ids)
+                    self.multigrid(params, a, b, x, ids, order)
                 })
             }
             SolverKind::Direct => {
@@ -115,7 +130,7 @@ impl Solver {
     }
 
     /// One multigrid-preconditioned CG solve (`cg-amg`, or `cg-sa` for `auto`), the hierarchy
-    /// built or carried as the settings say.
+    /// built or carried as the settings say (`order`: that of a `cg-sa` build's aggregation).
     fn multigrid(
         &mut self,
         params: &SolverParams,
@@ -123,6 +138,7 @@ impl Solver {
         b: &[f64],
         x: &mut [f64],
         ids: &[u32],
+        order: &mut dyn FnMut(&mut Vec<u32>),
     ) -> Result<SolveReport, SolverError> {
         if params.kind == SolverKind::CgAmg {
             let reuse = params.amg_reuse();
@@ -135,7 +151,7 @@ impl Solver {
             return Ok(report);
         }
         let reuse = params.sa_reuse();
-        let built = self.sa.prepare(a, ids, &params.into(), reuse)?;
+        let built = self.sa.prepare(a, ids, &params.into(), reuse, order)?;
         let mut cycle = SaCycle {
             a,
             sa: &mut self.sa,

@@ -24,13 +24,14 @@
 
 use crate::dim;
 use crate::linsolve::{Entry, SlicedMatrix, SolveReport, Solver, SolverError, SparseRows};
-use crate::method::{GradientKind, GradientReference, MethodParams, WallPressure};
+use crate::method::{GradientKind, GradientReference, MethodParams, ParticleOrder, WallPressure};
 use crate::neighbours::NeighbourList;
 use crate::operators::Operators;
 use crate::particles::{Kind, Particles, faces};
 use crate::pieces;
 use crate::rows::RowBuilder;
 use crate::step::correct::pressure_gradient;
+use crate::step::reorder::LatticeRows;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -61,6 +62,11 @@ pub struct PressureSystem {
     /// By particle: the Dirichlet pressure of a free-surface fluid particle (`surface_head`),
     /// zero for every other particle.
     head: Vec<f64>,
+    /// The lattice spacing of the last assembly.
+    l0: f64,
+    /// The lattice order of the unknowns, for the aggregation of a multigrid hierarchy built
+    /// while the particles are stored in another order.
+    lattice_rows: LatticeRows,
     pub solver: Solver,
 }
 
@@ -120,6 +126,7 @@ impl PressureSystem {
         method: &MethodParams,
         inp: PressureInputs<'_, D>,
     ) -> usize {
+        self.l0 = ops.l0;
         self.suction_floor = -inp.rho * dim::norm(&inp.gravity) * ops.lap.re;
         let mut isolated = 0;
         // with compressibility (validated >= 0) no group is singular: nothing to search for
@@ -141,7 +148,10 @@ impl PressureSystem {
 
     /// Solve the assembled system, warm-started from the particles' last pressure, and write
     /// the pressure of every particle (zero for surface and dummy) with the negative-pressure
-    /// clamp.
+    /// clamp. With the particles stored in an order other than the lattice's, a multigrid
+    /// hierarchy built for the solve aggregates the unknowns in the lattice order: on the
+    /// plate's impact phase stored in the columns order, 24.2 iterations a solve against 25.0
+    /// aggregating in their index order (24.1 stored in the lattice order).
     pub fn solve_system<const D: usize>(
         &mut self,
         p: &mut Particles<D>,
@@ -151,12 +161,19 @@ impl PressureSystem {
         self.x.clear();
         self.x
             .extend(self.particle.iter().map(|&i| p.pressure[i as usize]));
-        let report = self.solver.solve(
+        let (rows, l0, particle) = (&mut self.lattice_rows, self.l0, &self.particle);
+        let in_lattice_order = method.reorder_order == ParticleOrder::Lattice;
+        let report = self.solver.solve_visiting(
             &method.solver,
             &self.matrix,
             &self.rhs,
             &mut self.x,
-            &self.particle,
+            particle,
+            &mut |visit| {
+                if !in_lattice_order {
+                    rows.order(&p.pos, particle, l0, visit);
+                }
+            },
         )?;
         let clamp = method.clamp_negative_pressure;
         let clamp_solids = method.clamp_wall_pressure;
@@ -662,6 +679,66 @@ mod tests {
                 .expect("the solve converges");
         }
         p
+    }
+
+    /// The multigrid hierarchy's level sizes and the iterations of the solve of a pool 300
+    /// wide (nine columns and a part) and 16 rows deep on a floor, its fluid stored in the
+    /// order `stored` and solved with the method's `reorder_order` = `said`.
+    fn pool_hierarchy(stored: ParticleOrder, said: ParticleOrder) -> (Vec<usize>, usize) {
+        let l0 = 1.0;
+        let (width, rows) = (300, 16);
+        let mut p = Particles::<2>::default();
+        crate::particles::test_block(&mut p, [0, 0], [width, 3], l0);
+        for iz in 3..3 + rows {
+            for ix in 0..width {
+                p.push(
+                    [ix as f64 + 0.5, iz as f64 + 0.5],
+                    Kind::Fluid,
+                    -1,
+                    [0.0; 2],
+                );
+                let last = p.len() - 1;
+                p.surface[last] = iz == 2 + rows || ix == 0 || ix == width - 1;
+            }
+        }
+        let how = crate::step::reorder::SortKeys {
+            order: stored,
+            l0,
+            search_cell: 2.1 * l0,
+        };
+        crate::step::reorder::Reorder::default().apply(&mut p, how);
+        let ops = Operators::<2>::new(KernelKind::Modified, l0, 2.1, 2.1);
+        let mut nb = NeighbourList::new(ops.search_radius());
+        nb.rebuild(&p.pos);
+        let mut sys = PressureSystem::default();
+        let inp = PressureInputs {
+            rho: 1000.0,
+            dt: DT,
+            gravity: [0.0, -9.81],
+            fixed_blocks: &[false, false],
+        };
+        let method = MethodParams {
+            reorder_order: said,
+            ..MethodParams::default()
+        };
+        sys.assemble_system(&ops, &nb, &mut p, &method, inp);
+        let report = sys
+            .solve_system(&mut p, &method, inp.fixed_blocks)
+            .expect("the solve converges");
+        (sys.solver.sa.level_sizes().to_vec(), report.iterations)
+    }
+
+    #[test]
+    fn water_stored_in_columns_is_aggregated_in_the_lattice_order() {
+        let (lattice, it) = pool_hierarchy(ParticleOrder::Lattice, ParticleOrder::Lattice);
+        assert!(lattice.len() >= 3, "a hierarchy of levels: {lattice:?}");
+        let (columns, it_columns) = pool_hierarchy(ParticleOrder::Columns, ParticleOrder::Columns);
+        assert_eq!(columns, lattice);
+        assert_eq!(it_columns, it);
+        // aggregated in the index order of the columns the levels differ (5070, 821, 108
+        // unknowns against 5070, 800, 104)
+        let (index, _) = pool_hierarchy(ParticleOrder::Columns, ParticleOrder::Lattice);
+        assert_ne!(index, lattice);
     }
 
     const DT: f64 = 0.01;

@@ -3,7 +3,8 @@
 //! order within columns a few cells wide (for long tanks), or the Morton order of the
 //! neighbour-search cells. Only the fluid slots are permuted among
 //! themselves: solid particles keep their indices, so body member lists and solid probes stay
-//! valid.
+//! valid. The lattice order of particles stored in another order is recovered by a counting
+//! sort of their rows (the order the pressure solver's aggregation visits its unknowns in).
 
 use crate::dim::Vector;
 use crate::method::{COLUMN, ParticleOrder};
@@ -166,6 +167,114 @@ impl Reorder {
     }
 }
 
+/// The lattice order of items stored in another order (the order the `cg-sa` pressure
+/// solver's aggregation visits the unknowns in): the items sorted by their lattice row, the
+/// cells l0 wide of [`ParticleOrder::Lattice`] with every coordinate but x (the vertical one
+/// slowest), ties in their present order. Of the fluid stored in the columns order that is
+/// the lattice order itself: a row's cells follow each other column by column, in x within
+/// each. A counting sort, O(n) (a comparison sort where the rows would outnumber the items).
+#[derive(Debug, Clone, Default)]
+pub struct LatticeRows {
+    counts: Vec<u32>,
+    keys: Vec<(u64, u32)>,
+}
+
+/// Most row buckets of the counting sort per item (beyond them a comparison sort).
+const ROWS_PER_ITEM: usize = 4;
+
+impl LatticeRows {
+    /// Write into `out` the indices 0..items.len() of `items` (particles, positions `pos`) in
+    /// the lattice order of their rows, cells `l0` wide.
+    pub fn order<const D: usize>(
+        &mut self,
+        pos: &[Vector<D>],
+        items: &[u32],
+        l0: f64,
+        out: &mut Vec<u32>,
+    ) {
+        self.order_with_limit(pos, items, l0, ROWS_PER_ITEM * items.len() + 1024, out);
+    }
+
+    /// [`LatticeRows::order`], by a counting sort when the rows number at most `max_rows`.
+    fn order_with_limit<const D: usize>(
+        &mut self,
+        pos: &[Vector<D>],
+        items: &[u32],
+        l0: f64,
+        max_rows: usize,
+        out: &mut Vec<u32>,
+    ) {
+        out.clear();
+        let mut lo = [f64::INFINITY; D];
+        for &i in items {
+            for (l, &x) in lo.iter_mut().zip(&pos[i as usize]) {
+                if x.is_finite() {
+                    *l = l.min(x);
+                }
+            }
+        }
+        let origin = lo.map(|v| {
+            if v.is_finite() {
+                (v / l0).floor() * l0
+            } else {
+                0.0
+            }
+        });
+        let row_of = |i: u32| {
+            let mut c = cell_coords(&pos[i as usize], &origin, l0);
+            c[0] = 0;
+            c
+        };
+        // the extent of the rows along each axis but x, and their number
+        let mut extent = [1u64; D];
+        for &i in items {
+            for (e, &c) in extent.iter_mut().zip(&row_of(i)) {
+                *e = (*e).max(c + 1);
+            }
+        }
+        let rows = extent[1..]
+            .iter()
+            .try_fold(1usize, |r, &e| r.checked_mul(usize::try_from(e).ok()?));
+        let bucket = |c: [u64; D]| {
+            let mut b = 0u64;
+            for d in (1..D).rev() {
+                b = b * extent[d] + c[d];
+            }
+            b as usize
+        };
+        match rows {
+            Some(rows) if rows <= max_rows => {
+                self.counts.clear();
+                self.counts.resize(rows + 1, 0);
+                for &i in items {
+                    self.counts[bucket(row_of(i)) + 1] += 1;
+                }
+                for r in 1..=rows {
+                    self.counts[r] += self.counts[r - 1];
+                }
+                out.resize(items.len(), 0);
+                for (k, &i) in items.iter().enumerate() {
+                    let slot = &mut self.counts[bucket(row_of(i))];
+                    out[*slot as usize] = k as u32;
+                    *slot += 1;
+                }
+            }
+            _ => {
+                self.keys.clear();
+                self.keys.extend(
+                    items
+                        .iter()
+                        .enumerate()
+                        .map(|(k, &i)| (cell_index(row_of(i)), k as u32)),
+                );
+                // the ties in k: stable
+                self.keys.sort_unstable();
+                out.extend(self.keys.iter().map(|&(_, k)| k));
+            }
+        }
+    }
+}
+
 /// A permutation as its cycles: in each, index `order[k]` takes the value of `order[k + 1]`,
 /// and the last the value of the first.
 struct Cycles<'a> {
@@ -325,5 +434,87 @@ mod tests {
         assert!(r.apply(&mut p, how));
         assert_eq!(r.new_of_old[2], 6);
         assert_eq!(&r.old_of_new[4..7], &[5, 6, 2]);
+    }
+
+    /// Fluid on a jiggled nx x ny (x nz) lattice, l0 = 0.01, away from the origin, stored in
+    /// the columns order by the reorder; its lattice order by the full cell key.
+    fn columns_stored<const D: usize>(extent: [usize; D]) -> (Particles<D>, Vec<u32>) {
+        let l0 = 0.01;
+        let mut p = Particles::<D>::default();
+        let total: usize = extent.iter().product();
+        let noise = |k: usize, d: usize| ((k * 7 + d * 13) % 9) as f64 / 9.0 * 0.8 - 0.4;
+        for k in 0..total {
+            let mut c = [0usize; D];
+            let mut r = k;
+            for d in 0..D {
+                c[d] = r % extent[d];
+                r /= extent[d];
+            }
+            let x = std::array::from_fn(|d| (c[d] as f64 + 12.5 + noise(k, d)) * l0);
+            p.push(x, Kind::Fluid, -1, [0.0; D]);
+        }
+        let how = SortKeys {
+            order: ParticleOrder::Columns,
+            l0,
+            search_cell: 2.1 * l0,
+        };
+        assert!(Reorder::default().apply(&mut p, how));
+        let origin = [12.0 * l0; D];
+        let mut lattice: Vec<(u64, u32)> = (0..total)
+            .map(|i| (cell_index(cell_coords(&p.pos[i], &origin, l0)), i as u32))
+            .collect();
+        lattice.sort_unstable();
+        (p, lattice.into_iter().map(|(_, i)| i).collect())
+    }
+
+    #[test]
+    fn lattice_rows_give_back_the_lattice_order_of_the_columns_order() {
+        let mut rows = LatticeRows::default();
+        let mut out = Vec::new();
+        // 2D: three columns and a part; 3D: two by two columns and parts, three layers
+        let (p2, lattice2) = columns_stored::<2>([3 * COLUMN as usize + 5, 6]);
+        let items: Vec<u32> = (0..p2.len() as u32).collect();
+        assert_ne!(items, lattice2, "stored in another order");
+        rows.order(&p2.pos, &items, 0.01, &mut out);
+        assert_eq!(out, lattice2);
+        let (p3, lattice3) = columns_stored::<3>([COLUMN as usize + 3, COLUMN as usize + 2, 3]);
+        let items: Vec<u32> = (0..p3.len() as u32).collect();
+        assert_ne!(items, lattice3, "stored in another order");
+        rows.order(&p3.pos, &items, 0.01, &mut out);
+        assert_eq!(out, lattice3);
+        // the items' indices (not the particles'): every other particle, backwards
+        let some: Vec<u32> = (0..p3.len() as u32).rev().step_by(2).collect();
+        rows.order(&p3.pos, &some, 0.01, &mut out);
+        let keys: Vec<u32> = out.iter().map(|&k| some[k as usize]).collect();
+        // within a row the items keep their present order (here x descending)
+        let row = |i: u32| {
+            let x = p3.pos[i as usize];
+            [2, 1].map(|d| (x[d] / 0.01).floor() as i64)
+        };
+        assert!(keys.windows(2).all(|w| row(w[0]) <= row(w[1])));
+        let mut sorted = keys.clone();
+        sorted.sort_by_key(|&i| (row(i), std::cmp::Reverse(i)));
+        assert_eq!(keys, sorted);
+    }
+
+    #[test]
+    fn lattice_rows_sort_the_same_without_buckets_and_bear_a_far_particle() {
+        let (mut p, _) = columns_stored::<3>([40, 5, 4]);
+        let items: Vec<u32> = (0..p.len() as u32).collect();
+        let mut rows = LatticeRows::default();
+        let (mut counted, mut compared) = (Vec::new(), Vec::new());
+        rows.order_with_limit(&p.pos, &items, 0.01, usize::MAX, &mut counted);
+        rows.order_with_limit(&p.pos, &items, 0.01, 0, &mut compared);
+        assert_eq!(counted, compared);
+        // a particle a kilometre up and one not a number: too many rows for buckets, and no
+        // panic; the far one comes last
+        let far = 17;
+        p.pos[far][2] = 1000.0;
+        p.pos[3] = [f64::NAN; 3];
+        rows.order(&p.pos, &items, 0.01, &mut counted);
+        assert_eq!(*counted.last().unwrap(), far as u32);
+        let mut seen = counted.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, items, "a permutation of the items");
     }
 }

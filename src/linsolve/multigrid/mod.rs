@@ -98,6 +98,9 @@ pub struct SmoothedAggregation {
     /// The finest level refreshed for the current matrix, when the hierarchy is carried.
     fine: CarriedFine,
     pub carry: Carry,
+    /// The order a build's aggregation visits the finest unknowns in, as `prepare`'s caller
+    /// writes it (kept as a buffer).
+    visit: Vec<u32>,
     /// Hierarchies built so far.
     pub builds: usize,
     pub timing: SaTiming,
@@ -149,6 +152,16 @@ impl<M: SparseRows> SparseRows for LevelMatrix<'_, M> {
     }
 }
 
+/// Is `v` a permutation of 0..v.len()? (`seen` is scratch.)
+fn is_permutation(v: &[u32], seen: &mut Vec<u32>) -> bool {
+    seen.clear();
+    seen.resize(v.len(), 0);
+    v.iter().all(|&k| {
+        seen.get_mut(k as usize)
+            .is_some_and(|s| std::mem::replace(s, 1) == 0)
+    })
+}
+
 /// The diagonal of `a` into `d`; an error unless every entry is positive and finite.
 fn positive_diagonal(a: &impl SparseRows, d: &mut Vec<f64>) -> Result<(), SolverError> {
     a.diagonal(d);
@@ -175,13 +188,16 @@ impl SmoothedAggregation {
     }
 
     /// Build a hierarchy for `a` (unknown u is particle `ids[u]`) or carry the held one over
-    /// to it, as `reuse` says; true if it built one.
+    /// to it, as `reuse` says; true if it built one. A build first asks `order` for the order
+    /// its aggregation visits the unknowns in (see [`SmoothedAggregation::build_in_order`]);
+    /// an `order` that leaves the vector empty keeps the index order.
     pub fn prepare(
         &mut self,
         a: &impl SparseRows,
         ids: &[u32],
         s: &SaSettings,
         reuse: Reuse,
+        order: &mut dyn FnMut(&mut Vec<u32>),
     ) -> Result<bool, SolverError> {
         // without the particles' identities (`ids` not one per unknown) nothing is carried
         if ids.len() == a.n() && !self.builds_next(reuse) {
@@ -196,13 +212,36 @@ impl SmoothedAggregation {
             return Ok(false);
         }
         self.carry.invalidate();
-        self.build(a, s)?;
+        let mut visit = std::mem::take(&mut self.visit);
+        visit.clear();
+        order(&mut visit);
+        let built = self.build_in_order(a, s, &visit);
+        self.visit = visit;
+        built?;
         self.carry.built(ids);
         Ok(true)
     }
 
-    /// Build the hierarchy of `a` (symmetric positive definite).
+    /// Build the hierarchy of `a` (symmetric positive definite), aggregating in index order.
     pub fn build<M: SparseRows>(&mut self, a: &M, s: &SaSettings) -> Result<(), SolverError> {
+        self.build_in_order(a, s, &[])
+    }
+
+    /// Build the hierarchy of `a` (symmetric positive definite), the finest level's
+    /// aggregation visiting its unknowns in the order of `visit`: a permutation of
+    /// 0..a.n() (anything else, empty included: index order). Each coarser level is numbered
+    /// in the order its aggregates were rooted, and aggregated in index order.
+    pub fn build_in_order<M: SparseRows>(
+        &mut self,
+        a: &M,
+        s: &SaSettings,
+        visit: &[u32],
+    ) -> Result<(), SolverError> {
+        let visit = if visit.len() == a.n() && is_permutation(visit, &mut self.seed) {
+            visit
+        } else {
+            &[]
+        };
         self.sizes.clear();
         self.sizes.push(a.n());
         self.used = 0;
@@ -225,7 +264,15 @@ impl SmoothedAggregation {
             if cur.n() <= s.coarse_size.max(1) || self.used >= MAX_LEVELS {
                 break;
             }
-            let nc = aggregate::aggregate(cur, &self.diag, s.theta, &mut self.agg, &mut self.seed);
+            let order = if self.used == 0 { visit } else { &[] };
+            let nc = aggregate::aggregate(
+                cur,
+                &self.diag,
+                s.theta,
+                order,
+                &mut self.agg,
+                &mut self.seed,
+            );
             if nc == 0 || nc as f64 > STALL * cur.n() as f64 {
                 break;
             }

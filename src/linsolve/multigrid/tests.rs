@@ -481,3 +481,32 @@ fn the_restriction_makes_the_next_levels_smoothing_from_zero_on_its_way() {
     assert_eq!(bits(&lv.bc), bits(&bc));
     assert_eq!(bits(&lv.xc), bits(&xc));
 }
+
+#[test]
+fn a_visit_order_that_is_not_a_permutation_is_ignored() {
+    let a = poisson(40);
+    let s = SaSettings::default();
+    let r = noise(a.n, 5);
+    let apply = |sa: &mut SmoothedAggregation| {
+        let mut z = vec![0.0; a.n];
+        sa.apply(&SlicedMatrix::from(&a), &r, &mut z);
+        (sa.level_sizes().to_vec(), z)
+    };
+    let mut sa = SmoothedAggregation::default();
+    sa.build(&a, &s).expect("a hierarchy");
+    let index = apply(&mut sa);
+    // a repeated unknown, one out of range, one too few: the index order
+    let mut repeated: Vec<u32> = (0..a.n as u32).collect();
+    repeated[7] = 3;
+    let mut beyond: Vec<u32> = (0..a.n as u32).collect();
+    beyond[9] = a.n as u32;
+    let short: Vec<u32> = (0..a.n as u32 - 1).collect();
+    for visit in [repeated, beyond, short] {
+        sa.build_in_order(&a, &s, &visit).expect("a hierarchy");
+        assert_eq!(apply(&mut sa), index);
+    }
+    // a permutation is taken (backwards: another hierarchy)
+    let backwards: Vec<u32> = (0..a.n as u32).rev().collect();
+    sa.build_in_order(&a, &s, &backwards).expect("a hierarchy");
+    assert_ne!(apply(&mut sa).1, index.1);
+}
