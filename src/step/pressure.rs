@@ -497,8 +497,16 @@ impl PressureSystem {
     }
 }
 
-/// Mark in `reached` every unknown of `m` connected through its entries to an `anchored` one:
-/// a breadth-first search from the anchored unknowns in unknown order (serial).
+/// Sweeps of [`reach_from_anchors`] before its breadth-first search.
+const REACH_SWEEPS: usize = 2;
+
+/// Mark in `reached` every unknown of `m` (structurally symmetric) connected through its
+/// entries to an `anchored` one (serial). Sweeps first, down the unknowns' order and back up,
+/// each marking an unknown that has a marked neighbour, marks of the sweep counted at once:
+/// in the lattice order the first, from the surface down, reaches the water below it. They
+/// read the rows in their stored order and a reached row only up to its first marked entry. A
+/// breadth-first search from the unknowns they leave next to marked ones reaches the rest:
+/// the set is the same whatever the sweeps did.
 fn reach_from_anchors(
     m: &SlicedMatrix,
     anchored: &[AtomicBool],
@@ -507,8 +515,35 @@ fn reach_from_anchors(
 ) {
     reached.clear();
     reached.extend(anchored.iter().map(|a| a.load(Ordering::Relaxed)));
+    let n = reached.len();
+    let touches =
+        |reached: &[bool], u: usize| m.row(u).into_iter().any(|(v, _)| reached[v as usize]);
+    for sweep in 0..REACH_SWEEPS {
+        let mut marked = false;
+        let mut visit = |u: usize| {
+            if !reached[u] && touches(reached, u) {
+                reached[u] = true;
+                marked = true;
+            }
+        };
+        if sweep % 2 == 0 {
+            (0..n).rev().for_each(&mut visit);
+        } else {
+            (0..n).for_each(&mut visit);
+        }
+        if !marked {
+            return;
+        }
+    }
     queue.clear();
-    queue.extend((0..reached.len() as u32).filter(|&u| reached[u as usize]));
+    for u in 0..n {
+        if !reached[u] && touches(reached, u) {
+            queue.push(u as u32);
+        }
+    }
+    for &u in queue.iter() {
+        reached[u as usize] = true;
+    }
     let mut head = 0;
     while head < queue.len() {
         let u = queue[head] as usize;
@@ -607,6 +642,74 @@ mod tests {
         // the column's unknowns remain (only the two rows under the surface have a surface
         // neighbour: without the search the others would be set to the surface)
         assert_eq!(sys.matrix.n(), width * (height - 1));
+    }
+
+    /// Every unknown of `m` connected to an anchored one, by a plain breadth-first search.
+    fn reached_by_search(m: &SlicedMatrix, anchored: &[bool]) -> Vec<bool> {
+        let mut reached = anchored.to_vec();
+        let mut queue: Vec<usize> = (0..reached.len()).filter(|&u| reached[u]).collect();
+        while let Some(u) = queue.pop() {
+            for (v, _) in m.row(u) {
+                if !reached[v as usize] {
+                    reached[v as usize] = true;
+                    queue.push(v as usize);
+                }
+            }
+        }
+        reached
+    }
+
+    #[test]
+    fn the_sweeps_and_the_search_reach_what_a_search_alone_reaches() {
+        // chains whose links zigzag through the numbering (0, n-1, 1, n-2, ...: every link
+        // turns the sweep's direction), or run up it and down, anchored at one end, at both or
+        // nowhere, and a few loose unknowns
+        let n = 41;
+        let zigzag: Vec<usize> = (0..n / 2)
+            .flat_map(|k| [k, n - 1 - k])
+            .chain([n / 2])
+            .collect();
+        let up: Vec<usize> = (0..n - 3).collect();
+        let down: Vec<usize> = (0..n - 3).rev().collect();
+        for chain in [&zigzag, &up, &down] {
+            let mut a = crate::linsolve::CsrMatrix {
+                n,
+                row_start: vec![0],
+                ..Default::default()
+            };
+            let mut rows = vec![vec![]; n];
+            for (k, &u) in chain.iter().enumerate() {
+                rows[u].push(u as u32);
+                for l in [k.wrapping_sub(1), k + 1] {
+                    if let Some(&v) = chain.get(l) {
+                        rows[u].push(v as u32);
+                    }
+                }
+            }
+            for (u, r) in rows.iter_mut().enumerate() {
+                if r.is_empty() {
+                    r.push(u as u32);
+                }
+                r.sort_unstable();
+                a.col.extend(r.iter());
+                a.val
+                    .extend(r.iter().map(|&v| if v as usize == u { 2.0 } else { -1.0 }));
+                a.row_start.push(a.col.len());
+            }
+            let m = SlicedMatrix::from(&a);
+            let ends = [chain[0], chain[chain.len() - 1], n - 1];
+            for anchors in [&ends[..1], &ends[1..2], &ends[..2], &ends[2..], &[]] {
+                let flags: Vec<bool> = (0..n).map(|u| anchors.contains(&u)).collect();
+                let atomic: Vec<AtomicBool> = flags.iter().map(|&f| AtomicBool::new(f)).collect();
+                let (mut queue, mut reached) = (Vec::new(), Vec::new());
+                reach_from_anchors(&m, &atomic, &mut queue, &mut reached);
+                assert_eq!(
+                    reached,
+                    reached_by_search(&m, &flags),
+                    "anchors {anchors:?}"
+                );
+            }
+        }
     }
 
     #[test]
