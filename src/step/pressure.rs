@@ -741,18 +741,11 @@ mod tests {
     }
 
     /// Water on a floor (a block of cells 0..width x 0..3, body 1, not a fixed block: as the
-    /// tank's floor; l0 = 1 m, dt = 0.01 s), `rows` deep, every particle's V* = (0, `rise`) m/s,
-    /// its top row and end columns at the surface; its pressures after `solves` solves.
-    fn solved_water_on_a_floor(
-        width: i64,
-        rows: i64,
-        rise: f64,
-        method: &MethodParams,
-        solves: usize,
-    ) -> Particles<2> {
-        let l0 = 1.0;
+    /// tank's floor; l0 = 1 m), `rows` deep, every particle's V* = (0, `rise`) m/s, its top row
+    /// and end columns at the surface; the fluid pushed column by column.
+    fn water_on_a_floor(width: i64, rows: i64, rise: f64) -> Particles<2> {
         let mut p = Particles::<2>::default();
-        crate::particles::test_block(&mut p, [0, 0], [width, 3], l0);
+        crate::particles::test_block(&mut p, [0, 0], [width, 3], 1.0);
         for ix in 0..width {
             for iz in 3..3 + rows {
                 p.push(
@@ -766,7 +759,17 @@ mod tests {
                 p.surface[last] = iz == 2 + rows || ix == 0 || ix == width - 1;
             }
         }
-        let ops = Operators::<2>::new(KernelKind::Modified, l0, 2.1, 2.1);
+        p
+    }
+
+    /// The pressure system of [`water_on_a_floor`] `p` (radii 2.1 l0, dt = 0.01 s, gravity)
+    /// after `solves` solves with `method`, and the report of the last.
+    fn solved_on_a_floor(
+        p: &mut Particles<2>,
+        method: &MethodParams,
+        solves: usize,
+    ) -> (PressureSystem, SolveReport) {
+        let ops = Operators::<2>::new(KernelKind::Modified, 1.0, 2.1, 2.1);
         let mut nb = NeighbourList::new(ops.search_radius());
         nb.rebuild(&p.pos);
         let mut sys = PressureSystem::default();
@@ -776,11 +779,26 @@ mod tests {
             gravity: [0.0, -9.81],
             fixed_blocks: &[false, false],
         };
+        let mut report = SolveReport::default();
         for _ in 0..solves {
-            sys.assemble_system(&ops, &nb, &mut p, method, inp);
-            sys.solve_system(&mut p, method, inp.fixed_blocks)
+            sys.assemble_system(&ops, &nb, p, method, inp);
+            report = sys
+                .solve_system(p, method, inp.fixed_blocks)
                 .expect("the solve converges");
         }
+        (sys, report)
+    }
+
+    /// [`water_on_a_floor`]'s pressures after `solves` solves.
+    fn solved_water_on_a_floor(
+        width: i64,
+        rows: i64,
+        rise: f64,
+        method: &MethodParams,
+        solves: usize,
+    ) -> Particles<2> {
+        let mut p = water_on_a_floor(width, rows, rise);
+        solved_on_a_floor(&mut p, method, solves);
         p
     }
 
@@ -788,46 +806,18 @@ mod tests {
     /// wide (nine columns and a part) and 16 rows deep on a floor, its fluid stored in the
     /// order `stored` and solved with the method's `reorder_order` = `said`.
     fn pool_hierarchy(stored: ParticleOrder, said: ParticleOrder) -> (Vec<usize>, usize) {
-        let l0 = 1.0;
-        let (width, rows) = (300, 16);
-        let mut p = Particles::<2>::default();
-        crate::particles::test_block(&mut p, [0, 0], [width, 3], l0);
-        for iz in 3..3 + rows {
-            for ix in 0..width {
-                p.push(
-                    [ix as f64 + 0.5, iz as f64 + 0.5],
-                    Kind::Fluid,
-                    -1,
-                    [0.0; 2],
-                );
-                let last = p.len() - 1;
-                p.surface[last] = iz == 2 + rows || ix == 0 || ix == width - 1;
-            }
-        }
+        let mut p = water_on_a_floor(300, 16, 0.0);
         let how = crate::step::reorder::SortKeys {
             order: stored,
-            l0,
-            search_cell: 2.1 * l0,
+            l0: 1.0,
+            search_cell: 2.1,
         };
-        crate::step::reorder::Reorder::default().apply(&mut p, how);
-        let ops = Operators::<2>::new(KernelKind::Modified, l0, 2.1, 2.1);
-        let mut nb = NeighbourList::new(ops.search_radius());
-        nb.rebuild(&p.pos);
-        let mut sys = PressureSystem::default();
-        let inp = PressureInputs {
-            rho: 1000.0,
-            dt: DT,
-            gravity: [0.0, -9.81],
-            fixed_blocks: &[false, false],
-        };
+        assert!(crate::step::reorder::Reorder::default().apply(&mut p, how));
         let method = MethodParams {
             reorder_order: said,
             ..MethodParams::default()
         };
-        sys.assemble_system(&ops, &nb, &mut p, &method, inp);
-        let report = sys
-            .solve_system(&mut p, &method, inp.fixed_blocks)
-            .expect("the solve converges");
+        let (sys, report) = solved_on_a_floor(&mut p, &method, 1);
         (sys.solver.sa.level_sizes().to_vec(), report.iterations)
     }
 
