@@ -79,16 +79,12 @@ impl Reorder {
     /// present order.
     pub fn apply<const D: usize>(&mut self, p: &mut Particles<D>, how: SortKeys) -> bool {
         let n = p.len();
-        let mut lo = [f64::INFINITY; D];
-        for (x, k) in p.pos.iter().zip(&p.kind) {
-            if *k == Kind::Fluid {
-                for d in 0..D {
-                    if x[d].is_finite() {
-                        lo[d] = lo[d].min(x[d]);
-                    }
-                }
-            }
-        }
+        let fluid = p
+            .pos
+            .iter()
+            .zip(&p.kind)
+            .filter(|(_, k)| **k == Kind::Fluid);
+        let lo = lowest_corner(fluid.map(|(x, _)| x));
         // lattice and columns: cells l0 wide whose centres are the builder's lattice points
         // (k + 1/2) l0, counted from the one holding `lo`; Morton: search cells counted from
         // `lo`
@@ -167,6 +163,19 @@ impl Reorder {
     }
 }
 
+/// The least finite coordinate of the positions `xs` along each axis (infinite where none is).
+fn lowest_corner<'a, const D: usize>(xs: impl Iterator<Item = &'a Vector<D>>) -> Vector<D> {
+    let mut lo = [f64::INFINITY; D];
+    for x in xs {
+        for (l, &v) in lo.iter_mut().zip(x) {
+            if v.is_finite() {
+                *l = l.min(v);
+            }
+        }
+    }
+    lo
+}
+
 /// The lattice order of items stored in another order (the order the `cg-sa` pressure
 /// solver's aggregation visits the unknowns in): the items sorted by their lattice row, the
 /// cells l0 wide of [`ParticleOrder::Lattice`] with every coordinate but x (the vertical one
@@ -205,14 +214,7 @@ impl LatticeRows {
         out: &mut Vec<u32>,
     ) {
         out.clear();
-        let mut lo = [f64::INFINITY; D];
-        for &i in items {
-            for (l, &x) in lo.iter_mut().zip(&pos[i as usize]) {
-                if x.is_finite() {
-                    *l = l.min(x);
-                }
-            }
-        }
+        let lo = lowest_corner(items.iter().map(|&i| &pos[i as usize]));
         let origin = lo.map(|v| {
             if v.is_finite() {
                 (v / l0).floor() * l0
