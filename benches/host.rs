@@ -5,9 +5,15 @@
 //! over one thread's alone: a solver's step, most of it passes over arrays larger than the L2,
 //! cannot scale better than the line of its working set (BENCHMARKS.md, stop 42).
 //!
+//! Then what a parallel pass costs beyond its work: a rayon pass over the dam break's
+//! unknowns (8,904), alone and on two threads, back to back and after a serial stretch of the
+//! calling thread. Past rayon's spin (some tens of microseconds) the idle thread sleeps, and the
+//! next pass waits for it to be woken (BENCHMARKS.md, stop 44).
+//!
 //! `cargo bench --bench host`
 
 use mps::bench::median;
+use rayon::prelude::*;
 use std::hint::black_box;
 use std::sync::Barrier;
 use std::time::Instant;
@@ -72,6 +78,46 @@ fn alone_and_beside(f: impl Fn(&Barrier) -> f64 + Sync) -> (f64, f64, f64) {
     (median(&one), median(&sum), median(&slow))
 }
 
+/// Passes timed in each run of [`pass_cost`].
+const PASSES: usize = 4000;
+
+/// The mean time of one parallel pass (`a = 0.999 a + b` over `n` elements, in the chunks the
+/// step's passes use) on `threads` threads, each pass after the calling thread has spun for
+/// `gap_us` alone (not counted); microseconds.
+fn pass_cost(n: usize, threads: usize, gap_us: f64) -> f64 {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool");
+    let mut a: Vec<f64> = (0..n).map(|i| i as f64).collect();
+    let b = vec![1.0f64; n];
+    pool.install(|| {
+        let pass = |a: &mut Vec<f64>| {
+            a.par_chunks_mut(512)
+                .zip(b.par_chunks(512))
+                .with_max_len(mps::pieces::chunks(512))
+                .for_each(|(x, y)| {
+                    for (x, y) in x.iter_mut().zip(y) {
+                        *x = 0.999 * *x + y;
+                    }
+                });
+            black_box(&mut *a);
+        };
+        pass(&mut a);
+        let mut busy = 0.0;
+        let t = Instant::now();
+        for _ in 0..PASSES {
+            let g = Instant::now();
+            while g.elapsed().as_secs_f64() * 1e6 < gap_us {
+                std::hint::spin_loop();
+            }
+            busy += g.elapsed().as_secs_f64();
+            pass(&mut a);
+        }
+        (t.elapsed().as_secs_f64() - busy) / PASSES as f64 * 1e6
+    })
+}
+
 fn main() {
     // cargo bench passes `--bench`; a filter, if any, is ignored
     let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -94,4 +140,22 @@ fn main() {
         "arithmetic",
         2.0 * one / slower
     );
+    println!(
+        "a parallel pass over 8,904 elements (its work about 3 us on one thread), medians of {RUNS}:"
+    );
+    println!("{:>14}  {:>12}  {:>14}", "after", "1 thread", "2 threads");
+    for (label, gap) in [
+        ("back to back", 0.0),
+        ("10 us alone", 10.0),
+        ("60 us alone", 60.0),
+    ] {
+        let cost = |threads| {
+            median(
+                &(0..RUNS)
+                    .map(|_| pass_cost(8904, threads, gap))
+                    .collect::<Vec<_>>(),
+            )
+        };
+        println!("{label:>14}  {:>9.2} us  {:>11.2} us", cost(1), cost(2));
+    }
 }

@@ -244,17 +244,34 @@ impl SparseRows for SlicedMatrix {
         Row::new(&self.col[base..], &self.val[base..], SLICE, len)
     }
 
-    /// The diagonal entries (a row's first entry in its own column), the rows in parallel.
+    /// The diagonal entries (a row's first entry in its own column, zero where none), the
+    /// rows in parallel. A row's columns ascend, so its diagonal is its entry after those in
+    /// lower columns: each slice's passes are counted four lanes at a time, with no branch (a
+    /// search that stops at the diagonal mispredicts its exit in every row; on the plate's
+    /// 72,500 unknowns, one thread, 540 against 676-767 us a call, BENCHMARKS.md stop 44). A
+    /// row whose count does not land on its own column (none there) is searched.
     fn diagonal(&self, d: &mut Vec<f64>) {
         self.per_row_block(d, |first, dc| {
-            for (k, dk) in dc.iter_mut().enumerate() {
-                let i = first + k;
-                let base = self.slice_start[i / SLICE] + i % SLICE;
-                let len = self.row_len[i] as usize;
-                *dk = (0..len)
-                    .map(|e| base + e * SLICE)
-                    .find(|&q| self.col[q] as usize == i)
-                    .map_or(0.0, |q| f64::from(self.val[q]));
+            for (k, out) in dc.chunks_mut(SLICE).enumerate() {
+                let s = first / SLICE + k;
+                let (lo, hi) = (self.slice_start[s], self.slice_start[s + 1]);
+                let top = s * SLICE;
+                let own: [u32; SLICE] = std::array::from_fn(|r| (top + r) as u32);
+                let mut below = [0u32; SLICE];
+                for pass in self.col[lo..hi].chunks_exact(SLICE) {
+                    for r in 0..SLICE {
+                        below[r] += u32::from(pass[r] < own[r]);
+                    }
+                }
+                for (r, dk) in out.iter_mut().enumerate() {
+                    let (e, i) = (below[r] as usize, top + r);
+                    let q = lo + e * SLICE + r;
+                    *dk = if e < self.row_len[i] as usize && self.col[q] as usize == i {
+                        f64::from(self.val[q])
+                    } else {
+                        self.diagonal_entry(i)
+                    };
+                }
             }
         });
     }
@@ -409,8 +426,11 @@ impl SlicedMatrix {
             r => src.row(r as usize),
         };
         self.n = n;
-        self.row_len.clear();
-        self.row_len.extend((0..n).map(|u| source(u).len() as u32));
+        (0..n)
+            .into_par_iter()
+            .with_min_len(BLOCK)
+            .map(|u| source(u).len() as u32)
+            .collect_into_vec(&mut self.row_len);
         self.size_slices();
         let row_len = &self.row_len;
         let write = |s: usize, col: &mut [u32], val: &mut [Entry]| {
@@ -676,6 +696,33 @@ mod tests {
         a
     }
 
+    /// `a` (square) with a diagonal entry put into each row i where `put(i)` and it has none.
+    fn with_diagonal(a: &CsrMatrix, put: impl Fn(usize) -> bool) -> CsrMatrix {
+        let mut out = CsrMatrix {
+            n: a.n,
+            row_start: vec![0],
+            ..Default::default()
+        };
+        for i in 0..a.n {
+            let e = a.row_start[i]..a.row_start[i + 1];
+            let mut row: Vec<(u32, Entry)> = a.col[e.clone()]
+                .iter()
+                .copied()
+                .zip(a.val[e].iter().copied())
+                .collect();
+            if put(i) && !row.iter().any(|&(j, _)| j as usize == i) {
+                row.push((i as u32, 3.5 + i as Entry));
+                row.sort_by_key(|&(j, _)| j);
+            }
+            for (j, v) in row {
+                out.col.push(j);
+                out.val.push(v);
+            }
+            out.row_start.push(out.col.len());
+        }
+        out
+    }
+
     /// Rows gathered from a sliced matrix (repeated, missing, empty) are the slices of the
     /// same rows built one by one: lengths, padding, largest column; over reused buffers, on
     /// one thread and two. The diagonal and the sums of |a_ij| read by slices are those read
@@ -704,8 +751,14 @@ mod tests {
                 got.gather_rows(&src, &rows);
                 assert!(got == want, "{n} rows of {m}, {threads} threads");
             }
-            for n in [3001, 7, 0] {
+            // square: random rows (most without their diagonal), and the same with the
+            // diagonal put into two rows of three (first, last or between in its row)
+            let square = [3001, 7, 0].into_iter().flat_map(|n| {
                 let a = random(n, n, 99 + n as u64);
+                let d = with_diagonal(&a, |i| i % 3 != 0);
+                [(n, a), (n, d)]
+            });
+            for (n, a) in square {
                 let s = SlicedMatrix::from(&a);
                 let (mut d, mut d_rows) = (Vec::new(), Vec::new());
                 s.diagonal(&mut d);

@@ -1,6 +1,8 @@
-//! Greedy aggregation on the strong connections (serial, O(nnz), deterministic): a point whose
-//! strong neighbours are all free roots an aggregate of itself and them; a leftover joins the
-//! aggregate of its strongest aggregated neighbour; a point with no strong connection joins
+//! Greedy aggregation on the strong connections (O(nnz), deterministic): a point whose
+//! strong neighbours are all free roots an aggregate of itself and them (serial, in the visit
+//! order); a leftover joins the
+//! aggregate of its strongest aggregated neighbour (in parallel: it reads only the roots'
+//! aggregates); a point with no strong connection joins
 //! none (its row of the tentative prolongator is zero). The points are visited in index order
 //! or in an order given (the aggregates numbered in the order their roots are visited): the
 //! greedy aggregates depend on the order, and the caller may know a better one than the
@@ -8,8 +10,11 @@
 
 use super::strength::is_strong;
 use crate::linsolve::SparseRows;
+use rayon::prelude::*;
 
 pub const NONE: u32 = u32::MAX;
+/// Points per parallel task of the second pass.
+const CHUNK: usize = 1024;
 
 /// Aggregate of each point of `a` (or `NONE`) into `agg`; returns the number of aggregates.
 /// The points are visited in the order of `visit` (a permutation of them; empty: index order).
@@ -63,22 +68,25 @@ pub fn aggregate(
         }
         count += 1;
     }
-    // pass 2: leftovers join the aggregate (of pass 1) of their strongest neighbour
+    // pass 2: leftovers join the aggregate (of pass 1) of their strongest neighbour; each
+    // reads only pass 1's result, so in any order, in parallel
     seed.clear();
     seed.extend_from_slice(agg);
-    for i in (0..n).map(point) {
-        if agg[i] != NONE {
-            continue;
-        }
-        let mut best = (0.0, NONE);
-        for e in a.row(i) {
-            let g = seed[e.0 as usize];
-            if g != NONE && is_strong(diag, theta2, i, e) && e.1.abs() > best.0 {
-                best = (e.1.abs(), g);
+    let seed = &*seed;
+    agg.par_iter_mut()
+        .enumerate()
+        .with_min_len(CHUNK)
+        .filter(|(_, g)| **g == NONE)
+        .for_each(|(i, g)| {
+            let mut best = (0.0, NONE);
+            for e in a.row(i) {
+                let s = seed[e.0 as usize];
+                if s != NONE && is_strong(diag, theta2, i, e) && e.1.abs() > best.0 {
+                    best = (e.1.abs(), s);
+                }
             }
-        }
-        agg[i] = best.1;
-    }
+            *g = best.1;
+        });
     // pass 3: anything still free with strong neighbours (only where rounding made the
     // strength test asymmetric) roots an aggregate of its free strong neighbours
     for i in (0..n).map(point) {

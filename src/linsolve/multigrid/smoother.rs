@@ -29,8 +29,10 @@ impl Chebyshev {
     /// Set up for `a` with diagonal `diag` (checked positive by the caller).
     pub fn setup(&mut self, a: &impl SparseRows, diag: &[f64], degree: usize) {
         self.degree = degree.max(1);
-        self.inv_diag.clear();
-        self.inv_diag.extend(diag.iter().map(|d| 1.0 / d));
+        diag.par_iter()
+            .with_min_len(CHUNK)
+            .map(|d| 1.0 / d)
+            .collect_into_vec(&mut self.inv_diag);
         // the Gershgorin bound: the rows' sums of |a_ij| (in `res` until the vectors are
         // sized) over their diagonals
         a.abs_row_sums(&mut self.res);
