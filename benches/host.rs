@@ -141,7 +141,7 @@ fn main() {
         2.0 * one / slower
     );
     println!(
-        "a parallel pass over 8,904 elements (its work about 3 us on one thread), medians of {RUNS}:"
+        "a parallel pass over 8,904 elements (its work 2-3 us on one thread), medians of {RUNS}:"
     );
     println!("{:>14}  {:>12}  {:>14}", "after", "1 thread", "2 threads");
     for (label, gap) in [

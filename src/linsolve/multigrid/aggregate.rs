@@ -1,12 +1,11 @@
-//! Greedy aggregation on the strong connections (O(nnz), deterministic): a point whose
-//! strong neighbours are all free roots an aggregate of itself and them (serial, in the visit
-//! order); a leftover joins the
-//! aggregate of its strongest aggregated neighbour (in parallel: it reads only the roots'
-//! aggregates); a point with no strong connection joins
-//! none (its row of the tentative prolongator is zero). The points are visited in index order
-//! or in an order given (the aggregates numbered in the order their roots are visited): the
-//! greedy aggregates depend on the order, and the caller may know a better one than the
-//! unknowns' numbering (the lattice order of particles stored in another).
+//! Greedy aggregation on the strong connections (O(nnz), deterministic): a point whose strong
+//! neighbours are all free roots an aggregate of itself and them (serial, in the visit order);
+//! a leftover joins the aggregate of its strongest aggregated neighbour (in parallel: it reads
+//! only the roots' aggregates); a point with no strong connection joins none (its row of the
+//! tentative prolongator is zero). The points are visited in index order or in an order given
+//! (the aggregates numbered in the order their roots are visited): the greedy aggregates depend
+//! on the order, and the caller may know a better one than the unknowns' numbering (the lattice
+//! order of particles stored in another).
 
 use super::strength::is_strong;
 use crate::linsolve::SparseRows;
