@@ -189,7 +189,7 @@ impl NeighbourList {
                     grid.cell(p) as u32
                 }
             });
-        sort_by_cell(
+        sort_by_bucket(
             &self.cell_of,
             grid.total + 1,
             &mut self.cell_start,
@@ -321,12 +321,13 @@ impl<F: Fn(f64) -> f64> Iterator for WeightedPairs<'_, F> {
     }
 }
 
-/// Stable counting sort of the particles by their bucket `bucket_of[i]` (< `buckets`):
-/// `start` the `buckets + 1` offsets, `sorted` the particles, bucket by bucket in ascending
-/// order. The particles are counted and placed in contiguous parts in parallel, each part's
+/// Stable counting sort of the items 0..n (particles by cell; unknowns by lattice row in
+/// [`LatticeRows`](crate::step::reorder::LatticeRows)) by their bucket `bucket_of[i]` (<
+/// `buckets`): `start` the `buckets + 1` offsets, `sorted` the items, bucket by bucket in
+/// ascending order. The items are counted and placed in contiguous parts in parallel, each part's
 /// run of a bucket after the runs of the parts before it, so the result is the same for any
 /// number of parts (threads). `counts` is scratch (parts x buckets).
-fn sort_by_cell(
+pub(crate) fn sort_by_bucket(
     bucket_of: &[u32],
     buckets: usize,
     start: &mut Vec<u32>,
@@ -380,9 +381,9 @@ fn sort_by_cell(
         });
 }
 
-/// The result of [`sort_by_cell`], written from parallel parts at disjoint slots.
+/// The result of [`sort_by_bucket`], written from parallel parts at disjoint slots.
 struct SharedSlots(*mut u32);
-// SAFETY: the parts write disjoint slots (see `sort_by_cell`).
+// SAFETY: the parts write disjoint slots (see `sort_by_bucket`).
 unsafe impl Sync for SharedSlots {}
 
 /// Whether [`keep_within`] may take four candidates at a time (AVX2, and POPCNT for the count
@@ -820,7 +821,7 @@ mod tests {
         /// The parallel counting sort is the serial stable one, on 1, 2 and 3 threads (a part
         /// per thread, each of 4,096 particles at least: up to 3 parts here).
         #[test]
-        fn the_sort_by_cell_is_the_stable_one_for_any_number_of_parts(
+        fn the_sort_by_bucket_is_the_stable_one_for_any_number_of_parts(
             buckets in 1usize..5000,
             keys in proptest::collection::vec(0u32..u32::MAX, 0..20000),
         ) {
@@ -837,7 +838,7 @@ mod tests {
             for threads in [1, 2, 3] {
                 let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
                 let (mut start, mut sorted, mut counts) = (Vec::new(), Vec::new(), Vec::new());
-                pool.install(|| sort_by_cell(&keys, buckets, &mut start, &mut sorted, &mut counts));
+                pool.install(|| sort_by_bucket(&keys, buckets, &mut start, &mut sorted, &mut counts));
                 prop_assert_eq!(&sorted, &want);
                 prop_assert_eq!(&start, &want_start);
             }

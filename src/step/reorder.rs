@@ -8,6 +8,7 @@
 
 use crate::dim::Vector;
 use crate::method::{COLUMN, ParticleOrder};
+use crate::neighbours::sort_by_bucket;
 use crate::particles::{Kind, Particles};
 
 /// Interleave the bits of the D cell coordinates (each below 2^(64/D)).
@@ -184,6 +185,9 @@ fn lowest_corner<'a, const D: usize>(xs: impl Iterator<Item = &'a Vector<D>>) ->
 /// each. A counting sort, O(n) (a comparison sort where the rows would outnumber the items).
 #[derive(Debug, Clone, Default)]
 pub struct LatticeRows {
+    /// The counting sort's: each item's row, the rows' offsets, its scratch.
+    bucket_of: Vec<u32>,
+    start: Vec<u32>,
     counts: Vec<u32>,
     keys: Vec<(u64, u32)>,
 }
@@ -246,20 +250,16 @@ impl LatticeRows {
         };
         match rows {
             Some(rows) if rows <= max_rows => {
-                self.counts.clear();
-                self.counts.resize(rows + 1, 0);
-                for &i in items {
-                    self.counts[bucket(row_of(i)) + 1] += 1;
-                }
-                for r in 1..=rows {
-                    self.counts[r] += self.counts[r - 1];
-                }
-                out.resize(items.len(), 0);
-                for (k, &i) in items.iter().enumerate() {
-                    let slot = &mut self.counts[bucket(row_of(i))];
-                    out[*slot as usize] = k as u32;
-                    *slot += 1;
-                }
+                self.bucket_of.clear();
+                self.bucket_of
+                    .extend(items.iter().map(|&i| bucket(row_of(i)) as u32));
+                sort_by_bucket(
+                    &self.bucket_of,
+                    rows,
+                    &mut self.start,
+                    out,
+                    &mut self.counts,
+                );
             }
             _ => {
                 self.keys.clear();
